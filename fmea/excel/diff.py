@@ -127,6 +127,7 @@ def _input_values(study: "Study") -> dict[Key, Any]:
         for k, v in data[section].items():
             out[("Settings", section, k)] = v
     out[("Settings", "uncertainty", "error_factor")] = data["uncertainty_error_factor"]
+    out[("Settings", "uncertainty", "source")] = data["uncertainty_source"]
     for hazard, t in data["targets"].items():
         for f in ("tolerable_per_h", "sil", "source"):
             out[("Targets", hazard, f)] = t[f]

@@ -483,6 +483,7 @@ def _settings_sheet(wb: Any, study: "Study", st: Mapping[str, Any]) -> None:
                 value = " ".join(value)
             records.append([section, key, value if value != "" else None])
     records.append(["uncertainty", "error_factor", study.uncertainty_error_factor])
+    records.append(["uncertainty", "source", study.uncertainty_source or None])
     for hazard, t in study.targets.items():  # field "HAZARD.tolerable_per_h" / "HAZARD.sil" / "HAZARD.source"
         for key in ("tolerable_per_h", "sil", "source"):
             value = getattr(t, key)

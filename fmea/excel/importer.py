@@ -29,6 +29,7 @@ from fmea.model.study import (
     Study,
     _check_references,
     _Fields,
+    in_row_order,
     parse_architecture,
     parse_conditions,
     parse_entries,
@@ -625,7 +626,7 @@ class _Reader:
         sdata, scells = self.study_data()
         settings_fields = self.fields(scells, f"{L.SETTINGS}!A1")
         vehicle = {k: sdata.pop(k) for k in L.ARCHITECTURE_SECTIONS if k in sdata}
-        meta, settings, limits, redundancy, simulators, uncertainty_error_factor = parse_study_data(settings_fields, sdata)
+        meta, settings, limits, redundancy, simulators, (error_factor, error_source) = parse_study_data(settings_fields, sdata)
         targets = parse_targets(settings_fields, sdata)
         adata, acells = self.architecture(vehicle)
         acells.update({k: v for k, v in scells.items() if k.split(".")[0] in L.ARCHITECTURE_SECTIONS})
@@ -645,13 +646,15 @@ class _Reader:
             meta=meta, architecture=architecture, technologies=technologies, failures=failures, schemes=schemes,
             conditions=conditions, **self.scales(), action_priority=self.action_priority(), settings=settings,
             limits=limits, redundancy=redundancy, simulators=simulators, fault_trees=self.fault_trees(),
-            reference=self.reference(), targets=targets, error_factors=error_factors, uncertainty_error_factor=uncertainty_error_factor,
+            reference=self.reference(), targets=targets, error_factors=error_factors, uncertainty_error_factor=error_factor,
+            uncertainty_source=error_source,
             path=self.path, defaults_from=(),
         )
         entries, entry_fields = self.entries(study)
         study = replace(study, entries=entries)
         _check_references(study, {"study": settings_fields, "failures": ff, "actions": entry_fields,
                                   "fault_trees": trees_fields})
+        study = in_row_order(study)
         if study.fault_trees:
             from fmea.occurrence.usertrees import build_user_trees
 

@@ -179,15 +179,17 @@ class _Writer:
         return (w is not None and w.data["kind"] == "gate" and "#" in n and n not in self.tops
                 and len(self.parents.get(n, ())) == 1)
 
-    def child_formula(self, c: str, inline: bool, depth: int) -> tuple:
+    def child_formula(self, c: str, inline: bool | str, depth: int) -> tuple:
+        """``inline``: True nests every candidate, a text only those whose id starts with it."""
         d = self.nodes[c].data
         if d["kind"] == "house" and c in _CONSTANTS and d["state"] is _CONSTANTS[c]:
             return ("const", d["state"])
-        if inline and depth < MAX_INLINE_DEPTH and self.candidate(c) and c not in self.formulas:
+        if (inline and depth < MAX_INLINE_DEPTH and self.candidate(c) and c not in self.formulas
+                and (inline is True or c.startswith(inline))):
             return self.gate_formula(c, inline, depth + 1, origin=c)
         return ("ref", d["kind"], c)
 
-    def gate_formula(self, gid: str, inline: bool, depth: int = 0, origin: str | None = None) -> tuple:
+    def gate_formula(self, gid: str, inline: bool | str, depth: int = 0, origin: str | None = None) -> tuple:
         """The formula of a gate, normalised to what MEF tools accept; iterative in the
         children, recursive only through inlined anonymous gates (bounded depth)."""
         d = self.nodes[gid].data
@@ -221,6 +223,8 @@ class _Writer:
         while todo:
             root = todo.pop(0)
             formula = self.gate_formula(root, inline=True)
+            if not self.reads_back(root, formula):  # nest only the root's own anonymous gates (root#n)
+                formula = self.gate_formula(root, inline=f"{root}#")
             if not self.reads_back(root, formula):
                 formula = self.gate_formula(root, inline=False)
                 if not self.reads_back(root, formula):

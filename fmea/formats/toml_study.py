@@ -191,7 +191,7 @@ def _study_toml(study: Any) -> str:
         "redundancy": {"beta_identical": red.beta_identical, "beta_dissimilar": red.beta_dissimilar,
                        "beta_source": red.beta_source, "ccf_rate_rule": red.ccf_rate_rule,
                        "exposure_time_h": red.exposure_time_h, "exposure_source": red.exposure_source},
-        "uncertainty": {"error_factor": study.uncertainty_error_factor},
+        "uncertainty": {"error_factor": study.uncertainty_error_factor, "source": study.uncertainty_source},
         "targets": {h: {"tolerable_per_h": t.tolerable_per_h, "sil": t.sil, "source": t.source}
                     for h, t in study.targets.items()},
     }

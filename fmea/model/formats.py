@@ -34,7 +34,8 @@ def _selection(doc: str, default: Any = ...) -> Choice:
     forms = (Value(T, "all", choices=("all",)), Value("texts", "position ids"), FreeTable("group selection", "any"))
     text = ("`\"all\"`, a list of position ids, or a table selecting by group, e.g. `{ side = \"left\" }` or "
             "`{ axle = [\"a1\", \"a6\"] }`")
-    return Choice(text, forms, **({} if default is ... else {"default": default}))
+    meaning = f"{doc} A group table selects the positions that, for each kind it names, are in one of its groups."
+    return Choice(text, forms, **({} if default is ... else {"default": default}), meaning=meaning)
 
 
 # --------------------------------------------------------------------------- study.toml
@@ -156,10 +157,12 @@ ARCHITECTURE = FileSchema(
             "label": _text("What the vehicle is."),
             "description": _text("More about it."),
         }),
-        "positions": IdMap("The positions, in order (the leading one first).", Table("", {
+        "positions": IdMap("The positions, in order (the leading one first); `all` is not an id (it selects "
+                           "every position).", Table("", {
             "label": _text("What the position is (e.g. 'axle 1, left axle box')."),
             "groups": FreeTable("The groups this position belongs to: group kind = group name, e.g. "
-                                "`{ bogie = \"b1\", axle = \"a1\", side = \"left\" }`.", "text"),
+                                "`{ bogie = \"b1\", axle = \"a1\", side = \"left\" }`; kinds and names are ids "
+                                "(letters, digits, '-', '_', '.').", "text"),
         }), min_items=1, id_doc="position"),
         "layouts": IdMap("Named sets of positions that carry actuators.", Table("", {
             "label": _text("What the layout is."),
@@ -251,7 +254,8 @@ FAILURES = FileSchema(
             "label": _text("The failure mode in words (worksheet)."),
             "configuration": _text("How many actuators it hits: one, a group, all.", default=...,
                                    choices=CONFIGURATIONS),
-            "targets": _selection("The positions it hits in simulation (a representative one for a 'one' case).",
+            "targets": _selection("The positions it hits in simulation (a representative one for a 'one' case); at "
+                                  "least one.",
                                   default="all"),
             "scope": _text("How occurrence counts it: each actuator carries its own instance of the causing "
                            "sub-systems, each channel one, or the vehicle one.", default=..., choices=SCOPES),

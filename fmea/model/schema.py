@@ -104,11 +104,12 @@ class FreeTable:
 
 @dataclass(frozen=True)
 class Choice:
-    """One of several forms, tried in order; ``doc`` explains them."""
+    """One of several forms, tried in order; ``doc`` explains them, ``meaning`` what the field is."""
 
     doc: str
     forms: tuple[Any, ...]
     default: Any = REQUIRED
+    meaning: str = ""
 
     @property
     def required(self) -> bool:
@@ -370,7 +371,7 @@ def _default_text(node: Any) -> str:
 
 
 def _rows(node: Any, path: str, out: list[tuple[str, str, str, str]]) -> None:
-    doc = " ".join(node.doc.split())
+    doc = " ".join((node.meaning if isinstance(node, Choice) and node.meaning else node.doc).split())
     out.append((path, _type_text(node), _default_text(node), doc))
     if isinstance(node, Table):
         for k, sub in node.fields.items():

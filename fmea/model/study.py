@@ -319,6 +319,8 @@ class Study:
     targets: Mapping[str, Target] = field(default_factory=dict)
     error_factors: Mapping[tuple[str, str], float] = field(default_factory=dict)
     uncertainty_error_factor: float = 3.0
+    #: Where the default error factor comes from.
+    uncertainty_source: str = ""
     path: Path | None = None
     defaults_from: tuple[str, ...] = ()
     #: The file each ``simulators`` table came from (study.toml or a --simulators file):
@@ -352,6 +354,7 @@ class Study:
             "fault_trees": plain(self.fault_trees),
             "error_factors": {f"{t}/{s}": v for (t, s), v in sorted(self.error_factors.items())},
             "uncertainty_error_factor": self.uncertainty_error_factor,
+            "uncertainty_source": self.uncertainty_source,
             "targets": plain(self.targets),
         }
 
@@ -426,10 +429,38 @@ def parse_technologies(f: Any, data: Mapping[str, Any],
     return out
 
 
+def canonical_positions(positions: Mapping[str, Position]) -> dict[str, Position]:
+    """The positions with each one's groups in the study's order of group kinds (first seen
+    over the positions): the order of a position's groups means nothing, and one order lets
+    a study read from the workbook (one column per kind) equal the TOML study it came from."""
+    order: dict[str, int] = {}
+    for pos in positions.values():
+        for kind in pos.groups:
+            order.setdefault(kind, len(order))
+    return {pid: replace(p, groups=dict(sorted(p.groups.items(), key=lambda kv: order[kv[0]])))
+            for pid, p in positions.items()}
+
+
+def canonical_selection(selection: Any) -> Any:
+    """A selection in its one spelling: ``{kind: [name]}`` is ``{kind: name}`` (both select the
+    same positions)."""
+    if isinstance(selection, Mapping):
+        return {k: v[0] if isinstance(v, list) and len(v) == 1 else v for k, v in selection.items()}
+    return selection
+
+
 def parse_architecture(f: Any, data: Mapping[str, Any]) -> Architecture:
-    """Positions, groups and layouts (architecture.toml), with every reference checked."""
+    """Positions, groups and layouts (architecture.toml), with every reference checked. Group
+    kinds and names are ids (a selection cell writes them as ``kind=name,name``)."""
     data = validate(F.ARCHITECTURE.root, data, "", f)
-    positions = {pid: Position(pid, p["label"] or pid, dict(p["groups"])) for pid, p in data["positions"].items()}
+    for pid, p in data["positions"].items():
+        if pid == "all":
+            raise f.err(f"positions.{pid}", "'all' is not a position id: it selects every position")
+        for kind, name in p["groups"].items():
+            check_id(kind, f"positions.{pid}.groups.{kind}", f)
+            check_id(name, f"positions.{pid}.groups.{kind}", f)
+    positions = canonical_positions(
+        {pid: Position(pid, p["label"] or pid, dict(p["groups"])) for pid, p in data["positions"].items()})
     kinds = {k for p in positions.values() for k in p.groups}
     arch = Architecture(data["vehicle"]["label"], positions, {}, data["vehicle"]["description"],
                         {k: v for k, v in data["drawing"].items() if v})
@@ -440,7 +471,8 @@ def parse_architecture(f: Any, data: Mapping[str, Any]) -> Architecture:
         if raw["linkage"] and raw["linkage"] not in kinds:
             raise f.err(f"{where}.linkage", f"unknown group kind {raw['linkage']!r}{suggestion(raw['linkage'], sorted(kinds))} "
                                             f"(the positions' groups: {', '.join(sorted(kinds)) or 'none'})")
-        layouts[lid] = Layout(lid, raw["label"] or lid, raw["positions"], raw["linkage"], raw["passive_element"])
+        layouts[lid] = Layout(lid, raw["label"] or lid, canonical_selection(raw["positions"]), raw["linkage"],
+                              raw["passive_element"])
     for key in ("columns", "rows", "frames"):
         kind = arch.drawing.get(key)
         if kind and kind not in kinds:
@@ -479,8 +511,8 @@ def parse_failures(f: Any, data: Mapping[str, Any], techs: Mapping[str, Technolo
     for fid, raw in data["failures"].items():
         where = f"failures.{fid}"
         _check_selection(f, arch, raw["targets"], f"{where}.targets")
-        if raw["configuration"] != "all" and not arch.select(raw["targets"]):
-            raise f.err(f"{where}.targets", f"a '{raw['configuration']}' case must name the positions it hits")
+        if not arch.select(raw["targets"]):
+            raise f.err(f"{where}.targets", "selects no position: name the positions the case hits, or \"all\"")
         for tid, names in raw["subsystems"].items():
             swhere = f"{where}.subsystems.{tid}"
             if tid not in techs:
@@ -494,7 +526,7 @@ def parse_failures(f: Any, data: Mapping[str, Any], techs: Mapping[str, Technolo
         if missing:
             raise f.err(f"{where}.subsystems", f"no sub-systems given for technology {', '.join(missing)} "
                                                "(give an empty list if none causes this case)")
-        out[fid] = FailureCase(fid, raw["type"], raw["label"] or fid, raw["configuration"], raw["targets"],
+        out[fid] = FailureCase(fid, raw["type"], raw["label"] or fid, raw["configuration"], canonical_selection(raw["targets"]),
                                raw["scope"], tuple(raw["conditions"]),
                                {t: tuple(v) for t, v in raw["subsystems"].items()}, raw["effect"],
                                raw["detection_delay_s"])
@@ -549,17 +581,28 @@ def parse_entries(f: Any, data: Mapping[str, Any]) -> dict[tuple[str, str, str],
     data = validate(F.ACTIONS.root, data, "", f)
     out: dict[tuple[str, str, str], RowEntry] = {}
     for i, raw in enumerate(data["rows"]):
-        entry = RowEntry(**{k: (dict(v) if k == "extra" else v) for k, v in raw.items()})
+        # an own column's empty text is no value, as a blank cell is
+        entry = RowEntry(**{k: ({c: x for c, x in v.items() if x != ""} if k == "extra" else v) for k, v in raw.items()})
         if entry.key in out:
             raise f.err(f"rows[{i}]", f"duplicate row for {' / '.join(entry.key)}")
         out[entry.key] = entry
     return out
 
 
+def in_row_order(study: Study) -> Study:
+    """``study`` with its engineer's rows in the worksheet's order (scheme, failure case,
+    condition, each in study order): the order rows were typed in means nothing, and one order
+    lets a study read from the workbook equal the TOML study it came from. Every row's key
+    must name the study's scheme, failure case and condition (checked before)."""
+    index = [{k: i for i, k in enumerate(m)} for m in (study.schemes, study.failures, study.conditions)]
+    order = sorted(study.entries, key=lambda key: tuple(ix[k] for ix, k in zip(index, key)))
+    return replace(study, entries={key: study.entries[key] for key in order})
+
+
 def parse_study_data(f: Any, sdata: Mapping[str, Any]) -> tuple[
-        dict[str, str], Settings, Limits, Redundancy, dict[str, dict[str, Any]], float]:
+        dict[str, str], Settings, Limits, Redundancy, dict[str, dict[str, Any]], tuple[float, str]]:
     """The data of ``study.toml`` (or a workbook's Cover and Settings sheets): meta, settings,
-    limits, redundancy, simulator options and the default error factor, validated (the
+    limits, redundancy, simulator options and the default error factor with its source, validated (the
     targets: :func:`parse_targets`)."""
     data = validate(F.STUDY.root, sdata, "", f)
     meta = {k: str(v) for k, v in data["study"].items()}
@@ -569,7 +612,8 @@ def parse_study_data(f: Any, sdata: Mapping[str, Any]) -> tuple[
     limits = Limits(**data["limits"])
     redundancy = Redundancy(**data["redundancy"])
     simulators = {k: dict(v) for k, v in data["simulators"].items()}
-    return meta, settings, limits, redundancy, simulators, data["uncertainty"]["error_factor"]
+    uncertainty = (data["uncertainty"]["error_factor"], data["uncertainty"]["source"])
+    return meta, settings, limits, redundancy, simulators, uncertainty
 
 
 def parse_targets(f: Any, sdata: Mapping[str, Any]) -> dict[str, Target]:
@@ -714,7 +758,7 @@ def _load_files(files: Mapping[str, Path], defaults: tuple[str, ...]) -> Study:
         return _read_toml(files[key]) if files[key].is_file() else {}
 
     sdata = data("study")
-    meta, settings, limits, redundancy, simulators, error_factor = parse_study_data(fields["study"], sdata)
+    meta, settings, limits, redundancy, simulators, (error_factor, error_source) = parse_study_data(fields["study"], sdata)
     error_factors: dict[tuple[str, str], float] = {}
     technologies = parse_technologies(fields["technologies"], data("technologies"), error_factors)
     architecture = parse_architecture(fields["architecture"], data("architecture"))
@@ -738,11 +782,13 @@ def _load_files(files: Mapping[str, Path], defaults: tuple[str, ...]) -> Study:
         reference=parse_reference(fields["reference"], data("reference")) if files["reference"].is_file() else None,
         error_factors=error_factors,
         uncertainty_error_factor=error_factor,
+        uncertainty_source=error_source,
         path=files["study"].parent,
         defaults_from=defaults,
         simulator_origin={name: str(files["study"]) for name in simulators},
     )
     _check_references(study, fields)
+    study = in_row_order(study)
     if study.fault_trees:
         from fmea.occurrence.usertrees import build_user_trees
 

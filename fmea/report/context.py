@@ -295,7 +295,7 @@ def _assumptions(analysis: "Analysis") -> dict[str, Any]:
     settings = {"exponent": fmt_num(st.severity_exponent), "detection": str(st.default_detection),
                 "threshold": str(st.rpn_threshold), "ap_flag": ", ".join(st.ap_flag),
                 "ap_source": study.action_priority.source}
-    unc = {"error_factor": fmt_num(study.uncertainty_error_factor)}
+    unc = {"error_factor": fmt_num(study.uncertainty_error_factor), "source": study.uncertainty_source}
     return {"technologies": [t.id for t in techs], "rates": rates, "mapping": mapping, "scales": scales,
             "conditions": conditions, "limits": limits, "redundancy": redundancy, "settings": settings,
             "uncertainty": unc}
@@ -450,7 +450,7 @@ def _rank_stability(analysis: "Analysis") -> dict[str, Any]:
     return {
         "available": True, "hint": "", "rows": rows,
         "samples": str(unc.samples), "seed": str(unc.seed), "error_factor": fmt_num(unc.default_error_factor),
-        "own_error_factors": ", ".join(own),
+        "own_error_factors": ", ".join(own), "error_factor_source": analysis.study.uncertainty_source,
         "legend": [{"p": fmt_pct(p, 0), "bg": probability_colour(p)[0], "fg": probability_colour(p)[1]}
                    for p in (0.0, 0.05, 0.1, 0.2, 0.3, P_DIFFERS_RED)],
     }

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from fmea.formats.toml_study import action_priority_rules, study_texts, write_study_folder
 from fmea.model import formats as F
-from fmea.model.study import RowEntry, Target, load_study, parse_fault_trees, parse_reference
+from fmea.model.study import RowEntry, Target, canonical_positions, in_row_order, load_study, parse_fault_trees, parse_reference
 
 ROOT = Path(__file__).resolve().parents[3]
 LOCOMOTIVE = ROOT / "worksheets" / "locomotive"
@@ -132,6 +132,7 @@ TRICKY = ['"', '"""', "'", "\\", "\n", "\r\n", "\t", "\x00", "\x7f", " ", "é", 
 texts = st.lists(st.one_of(st.text(max_size=6), st.sampled_from(TRICKY)), max_size=12).map("".join)
 labels = texts.filter(bool)  # a label the loader keeps (an empty one becomes the id)
 ids = st.text(alphabet="abcdefghijklmnopqrstuvwxyzABC0123456789-_.", min_size=1, max_size=10)
+position_ids = ids.filter(lambda i: i != "all")  # "all" selects every position
 rates = st.floats(min_value=0.0, max_value=1.0) | st.sampled_from([0.0, 1.0, 5e-324, 1e-5, 2.08e-4])
 dates = st.dates().map(lambda d: d.isoformat()) | texts
 plain_values = st.recursive(
@@ -161,11 +162,25 @@ def _selection(draw, arch, nonempty: bool):
         return draw(st.lists(st.sampled_from(pids), min_size=1 if nonempty else 0, unique=True))
     kind = draw(st.sampled_from(sorted(groups)))
     names = draw(st.lists(st.sampled_from(groups[kind]), min_size=1, max_size=3, unique=True))
-    return {kind: names[0] if len(names) == 1 and draw(st.booleans()) else names}
+    return {kind: names[0] if len(names) == 1 else names}  # the loader's one spelling
+
+
+#: Text a workbook cell holds as typed: XML 1.0 characters, no carriage return (XML reads CR LF
+#: as LF), no leading or trailing whitespace (the reader trims a cell, as an engineer expects).
+cell_texts = st.lists(st.text(st.characters(blacklist_categories=("Cs", "Cc"), blacklist_characters="\ufffe\uffff"),
+                              max_size=6) | st.sampled_from(["\n", "\t", '"', "'", "\\", "#", "=x", "[x]"]),
+                      max_size=5).map("".join).map(str.strip)
+cell_values = cell_texts | st.integers(-10**6, 10**6) | st.floats(-1e6, 1e6).filter(lambda x: x != 0 or str(x) == "0.0")
+own_columns = st.sampled_from(["Reviewer note", "Ticket", "Hazard log ref"])
+#: Own column headers of the FMEA sheet.
 
 
 @st.composite
-def mutated_studies(draw):
+def mutated_studies(draw, texts=texts, plain_values=plain_values, extra_keys=texts):
+    """A bundled study with its texts, numbers, positions, rows, trees, targets and reference
+    results changed every way the format allows (drawn from ``texts`` and ``plain_values``)."""
+    labels = texts.filter(bool)  # a label the loader keeps (an empty one becomes the id)
+    dates = st.dates().map(lambda d: d.isoformat()) | texts
     study = bundled(draw(st.sampled_from(["paper", "locomotive"])))
     meta = dict(study.meta)
     for k in ("title", "description", "function", "author", "source"):
@@ -178,12 +193,12 @@ def mutated_studies(draw):
     arch = study.architecture
     positions = dict(arch.positions)
     if draw(st.booleans()):
-        kind = draw(texts.filter(lambda k: k not in arch.group_kinds()))
-        positions = {pid: replace(p, groups={**p.groups, kind: draw(labels)}) for pid, p in positions.items()}
-    for pid in draw(st.lists(ids.filter(lambda i: i not in positions), max_size=3, unique=True)):
-        positions[pid] = type(next(iter(positions.values())))(pid, draw(labels), draw(st.dictionaries(texts, labels, max_size=3)))
+        kind = draw(ids.filter(lambda k: k not in arch.group_kinds()))  # group kinds and names are ids
+        positions = {pid: replace(p, groups={**p.groups, kind: draw(ids)}) for pid, p in positions.items()}
+    for pid in draw(st.lists(position_ids.filter(lambda i: i not in positions), max_size=3, unique=True)):
+        positions[pid] = type(next(iter(positions.values())))(pid, draw(labels), draw(st.dictionaries(ids, ids, max_size=3)))
     positions = {pid: replace(p, label=draw(labels)) if draw(st.booleans()) else p for pid, p in positions.items()}
-    arch = replace(arch, positions=positions)
+    arch = replace(arch, positions=canonical_positions(positions))  # as the loader orders groups
     layouts = {}
     for lid, lay in arch.layouts.items():
         if arch.select(lay.positions) and draw(st.booleans()):  # a layout with positions keeps some
@@ -220,9 +235,8 @@ def mutated_studies(draw):
     failures = {}
     for fid, case in study.failures.items():
         if draw(st.booleans()):
-            case = replace(case, label=draw(labels), effect=draw(texts),
-                           targets=_selection(draw, arch, nonempty=case.configuration != "all"))
-            if case.configuration != "all" and not arch.select(case.targets):
+            case = replace(case, label=draw(labels), effect=draw(texts), targets=_selection(draw, arch, nonempty=True))
+            if not arch.select(case.targets):  # a case hits some position
                 case = replace(case, targets="all")
         failures[fid] = case
     schemes = {sid: replace(s, label=draw(labels), description=draw(texts),
@@ -255,8 +269,9 @@ def mutated_studies(draw):
                                 status=draw(texts), remarks=draw(texts), severity_override=draw(ranks),
                                 severity_justification=draw(texts), occurrence_override=draw(ranks),
                                 occurrence_justification=draw(texts),
-                                extra=draw(st.dictionaries(texts, plain_values, max_size=3)))
-    study = replace(study, entries=entries)
+                                extra=draw(st.dictionaries(extra_keys, plain_values.filter(lambda v: v != ""),
+                                                           max_size=3)))  # empty text: no value
+    study = in_row_order(replace(study, entries=entries))  # as the loader orders rows
 
     # own trees: events by probability, rate or sub-system; gates; a CCF group; model_of
     if draw(st.booleans()):
@@ -323,3 +338,18 @@ def mutated_studies(draw):
 def test_any_study_reads_back_the_same(study):
     with tempfile.TemporaryDirectory() as tmp:
         assert_same(write_and_load(study, Path(tmp) / "s"), study)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(mutated_studies(texts=cell_texts, plain_values=cell_values, extra_keys=own_columns))
+def test_any_study_reads_back_the_same_through_its_workbook(study):
+    """The engineer's path for any study: study → workbook → TOML folder → study. Texts are
+    those a cell holds as typed (see :data:`cell_texts`)."""
+    from fmea.excel import read_workbook, write_study_workbook
+
+    with tempfile.TemporaryDirectory() as tmp:
+        severity = "paper" if study.meta["id"] == bundled("paper").meta["id"] else None
+        book = write_study_workbook(study, Path(tmp) / "study.xlsx", severity=severity)
+        from_book = read_workbook(book)
+        loaded = write_and_load(from_book, Path(tmp) / "s")
+        assert_same(loaded, study)
