@@ -12,7 +12,14 @@ openpyxl is imported on first use, so ``import fmea.excel`` stays cheap.
 
 from __future__ import annotations
 
+import os
 from typing import Any
+
+# openpyxl picks its XML writer when it is first imported: lxml's if lxml is installed (FMPy
+# brings it). The toolkit's fast serialiser (fmea.excel.fastwrite) replaces the standard-library
+# writer only, which with it is 5x faster than lxml's on a large FMEA sheet; a user who sets
+# OPENPYXL_LXML themselves keeps their choice (the workbook is the same either way).
+os.environ.setdefault("OPENPYXL_LXML", "False")
 
 __all__ = ["read_workbook", "write_analysis_workbook", "write_study_workbook", "build_workbook",
            "diff_studies", "diff_paths", "Change"]
