@@ -500,6 +500,7 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     weight = [1] * c.nlevels
     min_order = []
     roots = []
+    any_flip = False
     for mod, root in zip(c.plan.modules, c.roots):
         f = root
         if mod.level is not None and bdd.eval_at_zero(root, zero):
@@ -507,7 +508,8 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
             f = bdd.NOT(root)
             flip[mod.level] = True
             zero[mod.level] = 1
-        r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None)
+            any_flip = True
+        r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
         roots.append(r)
         mo = _min_order(z, r, weight)
         min_order.append(mo)

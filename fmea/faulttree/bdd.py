@@ -44,6 +44,11 @@ class BddSizeError(FaultTreeError):
         self.nodes = nodes
 
 
+def _key_shift(max_nodes: int) -> int:
+    """Bits of one node id in a pair key (node ids never exceed ``max_nodes`` + 1)."""
+    return max(24, (max_nodes + 2).bit_length())
+
+
 def _size_error(limit: int) -> BddSizeError:
     return BddSizeError("", f"the decision diagram grew past {limit:,} nodes (the size limit); "
                             "the model is too large for exact analysis in memory", limit)
@@ -137,13 +142,16 @@ class BDD:
         self.var: list[int] = [terminal_level, terminal_level]
         self.lo: list[int] = [0, 1]
         self.hi: list[int] = [0, 1]
-        self._unique: list[dict[tuple[int, int], int]] = [{} for _ in range(nvars)]
-        self._and: dict[tuple[int, int], int] = {}
-        self._or: dict[tuple[int, int], int] = {}
-        self._xor: dict[tuple[int, int], int] = {}
+        self.max_nodes = DEFAULT_MAX_NODES if max_nodes is None else max_nodes
+        #: pair keys are ``(a << shift) | b``: ints hash faster than tuples and are not
+        #: tracked by the cyclic garbage collector (millions of tuples were)
+        self.shift = _key_shift(self.max_nodes)
+        self._unique: list[dict[int, int]] = [{} for _ in range(nvars)]
+        self._and: dict[int, int] = {}
+        self._or: dict[int, int] = {}
+        self._xor: dict[int, int] = {}
         self._not: dict[int, int] = {}
         self._reach: dict[int, list[int]] = {}
-        self.max_nodes = DEFAULT_MAX_NODES if max_nodes is None else max_nodes
 
     def __len__(self) -> int:
         return len(self.var)
@@ -153,7 +161,7 @@ class BDD:
         if lo == hi:
             return lo
         table = self._unique[v]
-        key = (lo, hi)
+        key = (lo << self.shift) | hi
         node = table.get(key)
         if node is None:
             node = len(self.var)
@@ -181,9 +189,10 @@ class BDD:
         if r >= 0:
             return r
         cache = (self._and, self._or, self._xor)[op]
+        s = self.shift
         if f > g:
             f, g = g, f
-        key = (f, g)
+        key = (f << s) | g
         r = cache.get(key)
         if r is not None:
             return r
@@ -224,9 +233,7 @@ class BDD:
             else:
                 rl = term(self, la, lb)
             if rl < 0:
-                if la > lb:
-                    la, lb = lb, la
-                k = (la, lb)
+                k = (la << s) | lb if la < lb else (lb << s) | la
                 rl = cache.get(k)
                 if rl is None:  # descend into the low pair first
                     push((key, v, ha, hb, -1))
@@ -255,9 +262,7 @@ class BDD:
                 else:
                     rh = term(self, ha, hb)
                 if rh < 0:
-                    if ha > hb:
-                        ha, hb = hb, ha
-                    k = (ha, hb)
+                    k = (ha << s) | hb if ha < hb else (hb << s) | ha
                     rh = cache.get(k)
                     if rh is None:  # descend into the high pair
                         push((key, v, rl, 0, 1))
@@ -268,7 +273,7 @@ class BDD:
                         r = rl
                     else:
                         table = unique[v]
-                        k = (rl, rh)
+                        k = (rl << s) | rh
                         r = table.get(k)
                         if r is None:
                             r = len(var)
@@ -488,12 +493,13 @@ class ZDD:
         self.var: list[int] = [nvars, nvars]
         self.lo: list[int] = [0, 1]
         self.hi: list[int] = [0, 0]
-        self._unique: dict[tuple[int, int, int], int] = {}
-        self._without: dict[tuple[int, int], int] = {}
-        self._union: dict[tuple[int, int], int] = {}
+        self.max_nodes = DEFAULT_MAX_NODES if max_nodes is None else max_nodes
+        self.shift = _key_shift(self.max_nodes)  # pair keys (a << shift) | b, as in BDD
+        self._unique: list[dict[int, int]] = [{} for _ in range(nvars)]
+        self._without: dict[int, int] = {}
+        self._union: dict[int, int] = {}
         self._empty: dict[int, bool] = {}
         self._reach: dict[int, list[int]] = {}
-        self.max_nodes = DEFAULT_MAX_NODES if max_nodes is None else max_nodes
 
     def __len__(self) -> int:
         return len(self.var)
@@ -502,8 +508,9 @@ class ZDD:
         """Family lo ∪ {S ∪ {v} : S ∈ hi}, zero-suppressed (hi = ∅ gives lo)."""
         if hi == 0:
             return lo
-        key = (v, lo, hi)
-        node = self._unique.get(key)
+        table = self._unique[v]
+        key = (lo << self.shift) | hi
+        node = table.get(key)
         if node is None:
             node = len(self.var)
             if node > self.max_nodes:
@@ -511,7 +518,7 @@ class ZDD:
             self.var.append(v)
             self.lo.append(lo)
             self.hi.append(hi)
-            self._unique[key] = node
+            table[key] = node
         return node
 
     def has_empty(self, f: int) -> bool:
@@ -544,94 +551,88 @@ class ZDD:
             self._reach[root] = nodes
         return nodes
 
-    def _without_quick(self, a: int, b: int) -> tuple[int, int, int]:
-        """Resolve a \\ b at once when possible: (result, a, b) with result >= 0, or
-        (-1, a, b') where b' drops b's top variables that lie above a's top (for those,
-        f \\ g = f \\ g0) and the pair still needs computing."""
-        var, lo = self.var, self.lo
-        while True:
-            if b == 0 or a == 0:
-                return a, a, b
-            if a == b or b == 1:
-                return 0, a, b  # every set contains the empty set
-            if a == 1:
-                return (0 if self.has_empty(b) else 1), a, b
-            if var[a] > var[b]:
-                b = lo[b]
-                continue
-            r = self._without.get((a, b))
-            if r is not None:
-                return r, a, b
-            return -1, a, b
-
     def without(self, f: int, g: int) -> int:
         """Sets of ``f`` that contain no set of ``g`` (Rauzy 1993, the "without" operator).
 
         With v the top variable of f: if v is above g's top, f \\ g = mk(v, f0 \\ g,
         f1 \\ g); if g's top is above v, f \\ g = f \\ g0; if both are v,
-        f \\ g = mk(v, f0 \\ g0, (f1 \\ g1) \\ g0). Frames wait on an explicit stack."""
-        r, a, b = self._without_quick(f, g)
-        if r >= 0:
-            return r
+        f \\ g = mk(v, f0 \\ g0, (f1 \\ g1) \\ g0). Tasks wait on an explicit stack:
+        (0, a, b) computes a \\ b, (1, key, v) builds from the two results on top of the
+        result stack, (2, key, v, g0) takes f1 \\ g1 and computes its \\ g0 next."""
         memo = self._without
-        quick = self._without_quick
         var, lo, hi = self.var, self.lo, self.hi
-        mk = self.mk
-        # frame: (stage, key, v, rl, x, y, lg); stage 0 waits on the low result, 1 on the
-        # first high result, 2 on the second high result (equal tops only)
-        stack: list[tuple[int, int, int, int, int, int, int]] = []
-        push = stack.append
-        while True:
-            # compute a \ b (not terminal, not memoised, var[a] <= var[b])
-            key = (a, b)
-            v = var[a]
-            eq = var[b] == v
-            if eq:
-                la, lb, ha, hb, lg = lo[a], lo[b], hi[a], hi[b], lo[b]
-            else:
-                la, lb, ha, hb, lg = lo[a], b, hi[a], b, -1
-            rl, la, lb = quick(la, lb)
-            if rl < 0:
-                push((0, key, v, 0, ha, hb, lg))
-                a, b = la, lb
-                continue
-            stage, x, y = 0, ha, hb
-            # hand results upwards until a pair needs computing
-            while True:
-                if stage == 0:  # low known (rl): start the first high pair (x, y)
-                    r1, x, y = quick(x, y)
-                    if r1 < 0:
-                        push((1, key, v, rl, 0, 0, lg))
-                        a, b = x, y
+        unique = self._unique
+        s = self.shift
+        limit = self.max_nodes
+        has_empty = self.has_empty
+        res: list[int] = []
+        out = res.append
+        work: list[tuple] = [(0, f, g)]
+        push = work.append
+        pop = work.pop
+        while work:
+            t = pop()
+            kind = t[0]
+            if kind == 0:
+                a, b = t[1], t[2]
+                while True:  # resolve at once when possible
+                    if a == 0 or b == 0:
+                        r = a
                         break
-                    stage, r = 1, r1
-                if stage == 1:  # first high result r
-                    if lg >= 0:
-                        r2, x, y = quick(r, lg)
-                        if r2 < 0:
-                            push((2, key, v, rl, 0, 0, -1))
-                            a, b = x, y
-                            break
-                        r = r2
-                # r is the high part: build
-                r = mk(v, rl, r)
-                memo[key] = r
-                if not stack:
-                    return r
-                stage, key, v, rl_, x, y, lg = stack.pop()
-                if stage == 0:
-                    rl = r
-                elif stage == 1:
-                    rl = rl_
-                else:  # stage 2: r is the final high part
-                    rl = rl_
-                    lg = -1
-                    stage = 1
+                    if a == b or b == 1:
+                        r = 0  # every set contains the empty set
+                        break
+                    if a == 1:
+                        r = 0 if has_empty(b) else 1
+                        break
+                    v = var[a]
+                    if var[b] < v:  # b's top is above a's: f \ g = f \ g0
+                        b = lo[b]
+                        continue
+                    key = (a << s) | b
+                    r = memo.get(key, -1)
+                    break
+                if r >= 0:
+                    out(r)
+                elif var[b] == v:
+                    push((2, key, v, lo[b]))
+                    push((0, hi[a], hi[b]))
+                    push((0, lo[a], lo[b]))
+                else:
+                    push((1, key, v))
+                    push((0, hi[a], b))
+                    push((0, lo[a], b))
+            elif kind == 1:
+                h = res.pop()
+                if h == 0:
+                    r = res.pop()
+                else:
+                    l_ = res.pop()
+                    v = t[2]
+                    table = unique[v]
+                    k = (l_ << s) | h
+                    r = table.get(k, -1)
+                    if r < 0:
+                        r = len(var)
+                        if r > limit:
+                            raise _size_error(limit)
+                        var.append(v)
+                        lo.append(l_)
+                        hi.append(h)
+                        table[k] = r
+                memo[t[1]] = r
+                out(r)
+            else:
+                h1 = res.pop()
+                push((1, t[1], t[2]))
+                push((0, h1, t[3]))
+        return res[0]
 
     def union(self, f: int, g: int) -> int:
         """The union of two families."""
         memo = self._union
         var, lo, hi = self.var, self.lo, self.hi
+        s = self.shift
         mk = self.mk
         work: list[tuple] = [(0, f, g)]
         res: list[int] = []
@@ -660,7 +661,7 @@ class ZDD:
                 continue
             if a > b:
                 a, b = b, a
-            key = (a, b)
+            key = (a << s) | b
             r = memo.get(key)
             if r is not None:
                 out(r)
@@ -751,7 +752,8 @@ class ZDD:
 
 
 def minimal_solutions(bdd: BDD, zdd: ZDD, root: int, max_order: int | None = None,
-                      flip: Sequence[bool] | None = None, weight: Sequence[int] | None = None) -> int:
+                      flip: Sequence[bool] | None = None, weight: Sequence[int] | None = None,
+                      any_flip: bool | None = None) -> int:
     """ZBDD of the minimal solutions (minimal true points) of the BDD ``root``.
 
     Rauzy's algorithm (Rauzy 1993, "New algorithms for fault trees analysis"): for
@@ -762,14 +764,17 @@ def minimal_solutions(bdd: BDD, zdd: ZDD, root: int, max_order: int | None = Non
     whose function is true when all its events work enters its parent (see
     :mod:`fmea.faulttree.modules`). The result is the set of minimal S such that f is true
     when exactly S is true; for a coherent f these are its minimal cut sets.
-    ZBDD levels are the BDD's levels.
+    ZBDD levels are the BDD's levels. ``any_flip`` says whether ``flip`` holds a True (a
+    caller solving many modules knows it; scanning ``flip`` per module would be quadratic).
     """
     if root < 2:
         return root
     var, lo, hi = bdd.var, bdd.lo, bdd.hi
     unlimited = max_order is None
     if unlimited:
-        return _minimal_solutions_all(bdd, zdd, root, flip)
+        if any_flip is None:
+            any_flip = flip is not None and any(flip)
+        return _minimal_solutions_all(bdd, zdd, root, flip if any_flip else None)
     memo: dict[tuple[int, int], int] = {}
     without, mk = zdd.without, zdd.mk
 
@@ -843,10 +848,11 @@ def _minimal_solutions_all(bdd: BDD, zdd: ZDD, root: int, flip: Sequence[bool] |
     of the tree once: 1.1 million for CEA9601)."""
     var, lo, hi = bdd.var, bdd.lo, bdd.hi
     zvar, zlo, zhi, zunique = zdd.var, zdd.lo, zdd.hi, zdd._unique
+    s = zdd.shift
     limit = zdd.max_nodes
     without = zdd.without
     wmemo = zdd._without
-    flips = flip is not None and any(flip)
+    flips = flip is not None
     memo: dict[int, int] = {}
     # frames: (node, -1) waits on the low part; (node, low) on the high part
     stack: list[tuple[int, int]] = []
@@ -882,14 +888,15 @@ def _minimal_solutions_all(bdd: BDD, zdd: ZDD, root: int, flip: Sequence[bool] |
                 elif low == 0:
                     w = high
                 else:
-                    w = wmemo.get((high, low), -1)
+                    w = wmemo.get((high << s) | low, -1)
                     if w < 0:
                         w = without(high, low)
                 if w == 0:
                     r = low
                 else:
-                    key = (v, low, w)
-                    r = zunique.get(key, -1)
+                    table = zunique[v]
+                    key = (low << s) | w
+                    r = table.get(key, -1)
                     if r < 0:
                         r = len(zvar)
                         if r > limit:
@@ -897,7 +904,7 @@ def _minimal_solutions_all(bdd: BDD, zdd: ZDD, root: int, flip: Sequence[bool] |
                         zvar.append(v)
                         zlo.append(low)
                         zhi.append(w)
-                        zunique[key] = r
+                        table[key] = r
                 memo[n] = r
                 if not stack:
                     return r

@@ -586,31 +586,51 @@ class _Reader:
             model.trees.append(ft)
             return model
         total = 0
+        position = {n: i for i, n in enumerate(g.nodes)}
         for top in tops:
             reach = {top} | nx.descendants(g, top)
             total += len(reach)
             if total > MAX_SPLIT_NODES:
                 raise FaultTreeError(model_name, f"the model's {len(tops)} top events reach more than "
                                      f"{MAX_SPLIT_NODES} nodes in all; refused")
-            tree = _subtree(ft, reach, name_of(top))
+            tree = _subtree(ft, reach, name_of(top), position)
             tree.top = top
             tree.validate()
             model.trees.append(tree)
         return model
 
 
-def _subtree(ft: FaultTree, reach: set[str], name: str) -> FaultTree:
-    """An independent tree of the nodes in ``reach`` (and the CCF groups touching them)."""
+_ATOMS = (str, int, float, bool, type(None))
+
+
+def _copy_attrs(data: dict) -> dict:
+    """A deep copy of a node's attributes, quick for the usual ones (atoms and lists of
+    atoms, such as a gate's children); anything else goes through ``copy.deepcopy``."""
+    out = {}
+    for key, v in data.items():
+        if isinstance(v, _ATOMS):
+            out[key] = v
+        elif type(v) is list and all(isinstance(x, _ATOMS) for x in v):
+            out[key] = list(v)
+        else:
+            out[key] = copy.deepcopy(v)
+    return out
+
+
+def _subtree(ft: FaultTree, reach: set[str], name: str, position: dict[str, int]) -> FaultTree:
+    """An independent tree of the nodes in ``reach`` (and the CCF groups touching them),
+    in the model's node order (``position[n]``: sorting the kept nodes, not scanning the
+    whole model per top event, which was quadratic for 10 000 tops)."""
     groups = {gid: grp for gid, grp in ft.ccf_groups.items() if any(m in reach for m in grp.members)}
     keep = reach | {m for grp in groups.values() for m in grp.members}
     tree = FaultTree(name)
-    g = ft.graph
-    for n in g.nodes:
-        if n in keep:
-            tree.graph.add_node(n, **copy.deepcopy(g.nodes[n]))
-    for n in tree.graph.nodes:
+    g = ft._g  # read only
+    sub = tree.graph
+    for n in sorted(keep, key=position.__getitem__):
+        sub.add_node(n, **_copy_attrs(g.nodes[n]))
+    for n in sub.nodes:
         for c in g.successors(n):
-            tree.graph.add_edge(n, c)
+            sub.add_edge(n, c)
     tree.ccf_groups = copy.deepcopy(groups)
     return tree
 
