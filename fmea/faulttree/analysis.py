@@ -491,7 +491,13 @@ def _families(ft: FaultTree, max_order: int | None) -> CutSetFamilies:
 
 
 def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
-    """The minimal-solution families of every module of ``c`` (order <= ``max_order``)."""
+    """The minimal-solution families of every module of ``c`` (order <= ``max_order``).
+
+    Without an order limit, a manager of at least
+    :data:`fmea.faulttree.zdd_fast.FAST_MIN_NODES` nodes is solved by the compiled kernel
+    (same algorithm, same ZBDD node for node), else by the Python loop."""
+    from fmea.faulttree import zdd_fast
+
     bdd = c.bdd
     z = ZDD(c.nlevels)
     flip = [False] * c.nlevels
@@ -501,6 +507,9 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     min_order = []
     roots = []
     any_flip = False
+    fast = None
+    if k is None and len(bdd) >= zdd_fast.FAST_MIN_NODES:
+        fast = zdd_fast.FastZdd(bdd, c.nlevels, z.max_nodes)
     for mod, root in zip(c.plan.modules, c.roots):
         f = root
         if mod.level is not None and bdd.eval_at_zero(root, zero):
@@ -509,12 +518,22 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
             flip[mod.level] = True
             zero[mod.level] = 1
             any_flip = True
+        if fast is not None:
+            roots.append(fast.solve(f, flip if any_flip else None))
+            continue
         r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
         roots.append(r)
         mo = _min_order(z, r, weight)
         min_order.append(mo)
         if mod.level is not None:
             weight[mod.level] = mo if k is None or mo <= k else k + 1
+    if fast is not None:
+        fast.export(z)
+        for mod, r in zip(c.plan.modules, roots):
+            mo = _min_order(z, r, weight)
+            min_order.append(mo)
+            if mod.level is not None:
+                weight[mod.level] = mo
     return CutSetFamilies(c, z, roots, max_order, min_order)
 
 

@@ -556,77 +556,77 @@ class ZDD:
 
         With v the top variable of f: if v is above g's top, f \\ g = mk(v, f0 \\ g,
         f1 \\ g); if g's top is above v, f \\ g = f \\ g0; if both are v,
-        f \\ g = mk(v, f0 \\ g0, (f1 \\ g1) \\ g0). Tasks wait on an explicit stack:
-        (0, a, b) computes a \\ b, (1, key, v) builds from the two results on top of the
-        result stack, (2, key, v, g0) takes f1 \\ g1 and computes its \\ g0 next."""
+        f \\ g = mk(v, f0 \\ g0, (f1 \\ g1) \\ g0). One loop resolves a pair at once when
+        it can (terminal, memoised) and hands the result to the frame waiting for it;
+        only pairs to compute push a frame (stage 0 waits on the low part, 1 on the first
+        high part, 2 on the second high part of equal tops)."""
         memo = self._without
         var, lo, hi = self.var, self.lo, self.hi
         unique = self._unique
         s = self.shift
         limit = self.max_nodes
         has_empty = self.has_empty
-        res: list[int] = []
-        out = res.append
-        work: list[tuple] = [(0, f, g)]
-        push = work.append
-        pop = work.pop
-        while work:
-            t = pop()
-            kind = t[0]
-            if kind == 0:
-                a, b = t[1], t[2]
-                while True:  # resolve at once when possible
-                    if a == 0 or b == 0:
-                        r = a
-                        break
-                    if a == b or b == 1:
-                        r = 0  # every set contains the empty set
-                        break
-                    if a == 1:
-                        r = 0 if has_empty(b) else 1
-                        break
-                    v = var[a]
-                    if var[b] < v:  # b's top is above a's: f \ g = f \ g0
-                        b = lo[b]
-                        continue
-                    key = (a << s) | b
-                    r = memo.get(key, -1)
+        stack: list[tuple[int, int, int, int, int, int]] = []
+        push = stack.append
+        pop = stack.pop
+        a, b = f, g
+        while True:
+            # resolve a \ b
+            while True:
+                if a == 0 or b == 0:
+                    r = a
                     break
-                if r >= 0:
-                    out(r)
-                elif var[b] == v:
-                    push((2, key, v, lo[b]))
-                    push((0, hi[a], hi[b]))
-                    push((0, lo[a], lo[b]))
-                else:
-                    push((1, key, v))
-                    push((0, hi[a], b))
-                    push((0, lo[a], b))
-            elif kind == 1:
-                h = res.pop()
-                if h == 0:
-                    r = res.pop()
-                else:
-                    l_ = res.pop()
-                    v = t[2]
+                if a == b or b == 1:
+                    r = 0  # every set contains the empty set
+                    break
+                if a == 1:
+                    r = 0 if has_empty(b) else 1
+                    break
+                v = var[a]
+                if var[b] < v:  # b's top is above a's: f \ g = f \ g0
+                    b = lo[b]
+                    continue
+                key = (a << s) | b
+                r = memo.get(key, -1)
+                if r < 0:  # to compute: wait for the low part
+                    if var[b] == v:
+                        push((0, key, v, hi[a], hi[b], lo[b]))
+                        b = lo[b]
+                    else:
+                        push((0, key, v, hi[a], b, -1))
+                    a = lo[a]
+                    continue
+                break
+            # hand r to the frames waiting for it
+            while True:
+                if not stack:
+                    return r
+                stage, key, v, x, y, g0 = pop()
+                if stage == 0:  # r is the low part: the (first) high part next
+                    push((1, key, v, r, 0, g0))
+                    a, b = x, y
+                    break
+                if stage == 1 and g0 >= 0:  # (f1 \ g1) known: then \ g0
+                    push((2, key, v, x, 0, -1))
+                    a, b = r, g0
+                    break
+                # x is the low part, r the high part: build
+                if r != 0:
                     table = unique[v]
-                    k = (l_ << s) | h
-                    r = table.get(k, -1)
-                    if r < 0:
-                        r = len(var)
-                        if r > limit:
+                    k = (x << s) | r
+                    n = table.get(k, -1)
+                    if n < 0:
+                        n = len(var)
+                        if n > limit:
                             raise _size_error(limit)
                         var.append(v)
-                        lo.append(l_)
-                        hi.append(h)
-                        table[k] = r
-                memo[t[1]] = r
-                out(r)
-            else:
-                h1 = res.pop()
-                push((1, t[1], t[2]))
-                push((0, h1, t[3]))
-        return res[0]
+                        lo.append(x)
+                        hi.append(r)
+                        table[k] = n
+                    r = n
+                else:
+                    r = x
+                memo[key] = r
 
     def union(self, f: int, g: int) -> int:
         """The union of two families."""
