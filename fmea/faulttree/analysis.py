@@ -22,7 +22,8 @@ events in one contiguous block right after its pseudo-variable.
   minimal failure sets of the whole tree, because the module's events appear nowhere
   else. Counts and the rare-event sum are computed on the module families with weights
   (no expansion: CEA9601's 130 281 976 sets are never built); listing expands the families
-  into one ZBDD over the events and walks it.
+  into one ZBDD over the events and walks it. A large diagram's minimal solutions come
+  from the compiled kernel of :mod:`fmea.faulttree.zdd_fast` (same ZBDD, node for node).
 
 Results are cached on the tree and keyed on its change counter (every change through the
 :class:`~fmea.faulttree.model.FaultTree` API bumps it; after editing ``ft.graph`` directly,
