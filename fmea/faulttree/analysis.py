@@ -22,7 +22,8 @@ events in one contiguous block right after its pseudo-variable.
   minimal failure sets of the whole tree, because the module's events appear nowhere
   else. Counts and the rare-event sum are computed on the module families with weights
   (no expansion: CEA9601's 130 281 976 sets are never built); listing expands the families
-  into one ZBDD over the events and walks it.
+  into one ZBDD over the events and walks it. A large diagram's minimal solutions come
+  from the compiled kernel of :mod:`fmea.faulttree.zdd_fast` (same ZBDD, node for node).
 
 Results are cached on the tree and keyed on its change counter (every change through the
 :class:`~fmea.faulttree.model.FaultTree` API bumps it; after editing ``ft.graph`` directly,
@@ -491,7 +492,13 @@ def _families(ft: FaultTree, max_order: int | None) -> CutSetFamilies:
 
 
 def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
-    """The minimal-solution families of every module of ``c`` (order <= ``max_order``)."""
+    """The minimal-solution families of every module of ``c`` (order <= ``max_order``).
+
+    Without an order limit, a manager of at least
+    :data:`fmea.faulttree.zdd_fast.FAST_MIN_NODES` nodes is solved by the compiled kernel
+    (same algorithm, same ZBDD node for node), else by the Python loop."""
+    from fmea.faulttree import zdd_fast
+
     bdd = c.bdd
     z = ZDD(c.nlevels)
     flip = [False] * c.nlevels
@@ -500,6 +507,10 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     weight = [1] * c.nlevels
     min_order = []
     roots = []
+    any_flip = False
+    fast = None
+    if k is None and len(bdd) >= zdd_fast.FAST_MIN_NODES:
+        fast = zdd_fast.FastZdd(bdd, c.nlevels, z.max_nodes)
     for mod, root in zip(c.plan.modules, c.roots):
         f = root
         if mod.level is not None and bdd.eval_at_zero(root, zero):
@@ -507,12 +518,23 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
             f = bdd.NOT(root)
             flip[mod.level] = True
             zero[mod.level] = 1
-        r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None)
+            any_flip = True
+        if fast is not None:
+            roots.append(fast.solve(f, flip if any_flip else None))
+            continue
+        r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
         roots.append(r)
         mo = _min_order(z, r, weight)
         min_order.append(mo)
         if mod.level is not None:
             weight[mod.level] = mo if k is None or mo <= k else k + 1
+    if fast is not None:
+        fast.export(z)
+        for mod, r in zip(c.plan.modules, roots):
+            mo = _min_order(z, r, weight)
+            min_order.append(mo)
+            if mod.level is not None:
+                weight[mod.level] = mo
     return CutSetFamilies(c, z, roots, max_order, min_order)
 
 
