@@ -64,10 +64,13 @@ def test_table4_comparison(steady, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reached with physically justified parameters: the "
-                   "two-point contact balances the actively steered wheelsets' curving force with "
-                   "normal-force components, so their angle of attack is ~0.06 mrad (paper 0.35-0.40), "
-                   "and the parallel-spring schemes' ΣY is ~7.4 kN (paper 11.5-12.0); see README")
+@pytest.mark.xfail(strict=True, reason="not reached with physically justified parameters: the fully "
+                   "steered leading wheelsets run at S1002/60E1's flange root, where the normal-force and "
+                   "spin creep components (about 16.6 kN each) nearly cancel and lateral creep is hardly "
+                   "needed (angle of attack ~0.05 mrad, paper 0.35-0.40); the parallel-spring schemes' "
+                   "inner wheel carries Kalker's lateral creep force against the outer one (leading ΣY "
+                   "~7.4 kN, paper 11.5-12.0, whose own Y/Q and ΣY imply a lateral creep slope a third of "
+                   "Kalker's); see README")
 def test_table4_target(steady):
     err = _table4_errors(steady)
     assert all(abs(e) <= 0.30 for e in err.values())
@@ -180,3 +183,36 @@ def test_step_halving_converged():
     fine = VehicleSimulator(run_params=RunParams(dt=0.001, dt_fast=0.00075), workers=1).run(spec)
     for k in ("y_over_q", "track_shift_force_kN", "attack_angle_mrad", "wear_number_N"):
         assert fine.indicators[k] == pytest.approx(coarse.indicators[k], rel=0.01), k
+
+
+def test_radial_wheelset_on_r250_runs_at_the_flange_root():
+    # Why the fully steered schemes' angle of attack is small in this model (README, Table 4),
+    # from the contact geometry alone, independent of the paper. A radial wheelset rolls without
+    # longitudinal creep when the rolling-radius difference is 2 b0 r0 / R; on R250 that is
+    # 2 x 0.75 x 0.43 / 250 = 2.58 mm. S1002/60E1 reaches 1.52 mm on the tread (5.0 mm lateral
+    # shift) and then jumps to the flange root (3.7 mm at 5.05 mm), so the rolling line lies in
+    # the tread/flange-root jump. There the normal forces' lateral components alone, even on the
+    # tread side of the jump (outer contact angle 7.25 deg, inner 0.49 deg, static wheel load
+    # Q0 = 53 kN), are Q0 (sin 7.25 - sin 0.49 deg) = 6.2 kN: 89 % of the curving force per
+    # wheelset, 43.2 t x 0.65 m/s² / 4 = 7.0 kN, before any lateral creep. The angle of attack
+    # then carries only what the spin creep force leaves of the normal components.
+    from simplugins.vehicle.contact import contact_table
+    from simplugins.vehicle.vehicle_params import GRAVITY, VehicleParams
+
+    tab = contact_table()
+    p = VehicleParams()
+    needed = 2 * p.b0 * p.r0 / 250.0
+    assert needed == pytest.approx(2.58e-3, abs=0.01e-3)
+    y = tab.y[tab.y >= 0]
+    dr = np.interp(y, tab.y, tab.column("r_L") - tab.column("r_R"))
+    delta_o = np.interp(y, tab.y, tab.column("delta_L"))
+    delta_i = np.interp(y, tab.y, tab.column("delta_R"))
+    reach = int(np.argmax(dr >= needed))  # first lateral shift whose radius difference suffices
+    assert 5.0e-3 <= y[reach] <= 5.3e-3
+    assert dr[reach - 1] < 0.65 * needed and dr[reach] > 1.4 * needed  # a jump, not a slope
+    tread = reach - 1
+    q0 = p.static_wheel_load
+    normal = q0 * (np.sin(delta_o[tread]) - np.sin(delta_i[tread]))
+    share = (p.m_body + 2 * p.m_bogie + 4 * p.m_wheelset) * 0.65 / 4
+    assert q0 * 8 / GRAVITY == pytest.approx(43.2e3, rel=1e-3)
+    assert normal / share == pytest.approx(0.89, abs=0.03)
