@@ -59,8 +59,6 @@ OUT_SLICES = {"Y": (0, 8), "Q": (8, 16), "attack": (16, 20), "wear": (20, 24), "
               "bogie_acc": (28, 30), "act_force": (30, 38), "y_rel": (38, 42), "kappa_est": (42, 43),
               "Fy_c": (43, 47), "Fx_c": (47, 51), "Mz_c": (51, 55), "N": (55, 71)}
 RECORDED = 43
-#: Scratch floats one right-hand side needs.
-WORK_SIZE = 497
 OUT_SIZE = 71
 N_STATES = 72
 #: Divergence codes returned by :func:`integrate_run`.
@@ -178,15 +176,22 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
     Qp = max(Q, 0.0)
     s0, s1 = cos0 / pen0, cos1 / pen1
     q0 = np.cbrt(Qp / cos0)
-    q1 = np.cbrt(Qp / cos1)
-    h = min(gap0 + q0 * q0 * pen0 / cos0, gap1 + q1 * q1 * pen1 / cos1)
+    h = gap0 + q0 * q0 * pen0 / cos0
+    if gap1 < h:  # else slot 1 never carries load: its terms are exactly 0, its roots skipped
+        q1 = np.cbrt(Qp / cos1)
+        h = min(h, gap1 + q1 * q1 * pen1 / cos1)
     for _ in range(iterations):
         c0 = max(h - gap0, 0.0) * s0
-        c1 = max(h - gap1, 0.0) * s1
-        r0, r1 = math.sqrt(c0), math.sqrt(c1)
-        f = c0 * r0 * cos0 + c1 * r1 * cos1 - Qp
-        df = 1.5 * (r0 * s0 * cos0 + r1 * s1 * cos1)
-        h = h - f / max(df, 1e-30)
+        r0 = math.sqrt(c0)
+        f = c0 * r0 * cos0
+        df = r0 * s0 * cos0
+        if h > gap1:
+            c1 = (h - gap1) * s1
+            r1 = math.sqrt(c1)
+            f += c1 * r1 * cos1
+            df += r1 * s1 * cos1
+        f -= Qp
+        h = h - f / max(1.5 * df, 1e-30)
     c0 = max(h - gap0, 0.0) * s0
     c1 = max(h - gap1, 0.0) * s1
     N0 = c0 * math.sqrt(c0)
@@ -198,53 +203,65 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
 
 # ---- the right-hand side --------------------------------------------------------------------
 @_jit
-def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w):
+def scratch():
+    """The scratch arrays one :func:`rhs` call works in, allocated once per integration: separate
+    arrays rather than views of one buffer, since every view costs the compiled code a
+    reference count and a reshape per call (about 10 % of a right-hand side)."""
+    return (
+        np.empty((7,)),  # kap
+        np.empty((7,)),  # dkap
+        np.empty((7,)),  # cant
+        np.empty((7,)),  # yirr
+        np.empty((7,)),  # dyirr
+        np.empty((7,)),  # clirr
+        np.empty((7,)),  # a_nc
+        np.empty((4,)),  # yrel
+        np.empty((4,)),  # vyrel
+        np.empty((4,)),  # phiw
+        np.empty((4,)),  # vphiw
+        np.empty((8, 2, 11)),  # geo
+        np.empty((4,)),  # Fy_prim
+        np.empty((4,)),  # dpsi
+        np.empty((4,)),  # dpsid
+        np.empty((4,)),  # phi_wb
+        np.empty((4,)),  # kap_est
+        np.empty((8,)),  # d
+        np.empty((8,)),  # F_act
+        np.empty((8,)),  # Fx_box
+        np.empty((3, 8)),  # dxs_act
+        np.empty((4,)),  # Fx_prim
+        np.empty((4,)),  # Mz_prim
+        np.empty((4, 2)),  # Fz
+        np.empty((8,)),  # Q8
+        np.empty((4,)),  # Fy_c
+        np.empty((4,)),  # Fx_c
+        np.empty((4,)),  # Mz_c
+        np.empty((4,)),  # wear
+        np.empty((8,)),  # Fy8
+        np.empty((8, 2)),  # N0
+        np.empty((8, 2)),  # f11
+        np.empty((8, 2)),  # base
+        np.empty((8, 2)),  # arm
+        np.empty((8, 2)),  # a_
+        np.empty((8, 2)),  # b_
+        np.empty((2,)),  # Tx
+        np.empty((2,)),  # Ty
+        np.empty((2,)),  # Mz
+        np.empty((2,)),  # xix
+        np.empty((2,)),  # xiy
+        np.empty((2,)),  # sp
+        np.empty((8, 2, 2)),  # cs
+    )
+
+
+@_jit
+def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, ws):
     """d/dt of ``x`` at ``t`` into ``dx``; with ``want`` the outputs into ``out``. ``step`` is
-    the integrator's step index (the steering's precedence delay line reads ``hist``); ``w``
-    is scratch space of :data:`WORK_SIZE` (no allocation per call)."""
-    kap = w[0:7]
-    dkap = w[7:14]
-    cant = w[14:21]
-    yirr = w[21:28]
-    dyirr = w[28:35]
-    clirr = w[35:42]
-    a_nc = w[42:49]
-    yrel = w[49:53]
-    vyrel = w[53:57]
-    phiw = w[57:61]
-    vphiw = w[61:65]
-    geo = w[65:241].reshape((8, 2, 11))
-    Fy_prim = w[241:245]
-    dpsi = w[245:249]
-    dpsid = w[249:253]
-    phi_wb = w[253:257]
-    kap_est = w[257:261]
-    d = w[261:269]
-    F_act = w[269:277]
-    Fx_box = w[277:285]
-    dxs_act = w[285:309].reshape((3, 8))
-    Fx_prim = w[309:313]
-    Mz_prim = w[313:317]
-    Fz = w[317:325].reshape((4, 2))
-    Q8 = w[325:333]
-    Fy_c = w[333:337]
-    Fx_c = w[337:341]
-    Mz_c = w[341:345]
-    wear = w[345:349]
-    Fy8 = w[349:357]
-    N0 = w[357:373].reshape((8, 2))
-    f11 = w[373:389].reshape((8, 2))
-    base = w[389:405].reshape((8, 2))
-    arm = w[405:421].reshape((8, 2))
-    a_ = w[421:437].reshape((8, 2))
-    b_ = w[437:453].reshape((8, 2))
-    Tx = w[453:455]
-    Ty = w[455:457]
-    Mz = w[457:459]
-    xix = w[459:461]
-    xiy = w[461:463]
-    sp = w[463:465]
-    cs = w[465:497].reshape((8, 2, 2))
+    the integrator's step index (the steering's precedence delay line reads ``hist``); ``ws``
+    is the scratch arrays of :func:`scratch` (no allocation per call)."""
+    (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
+     kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
+     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs) = ws
     Fx_prim[:] = 0.0
     Mz_prim[:] = 0.0
     Fy_c[:] = 0.0
@@ -526,7 +543,7 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
 def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy):
     """:func:`rhs` for every run (first axis of ``x``, ``dx``, ``out``, ``run``, ``box``,
     ``delay``, ``track``, ``hist``)."""
-    w = np.empty(WORK_SIZE)
+    w = scratch()
     for b in range(x.shape[0]):
         rhs(t, x[b], dx[b], out[b], want, k, run[b], box[b], delay[b], track[b], s0, ds, hist[b], step, lk, lk_y0,
             lk_dy, w)
@@ -547,7 +564,7 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
     k3 = np.empty(N_STATES)
     k4 = np.empty(N_STATES)
     out = np.empty(OUT_SIZE)
-    w = np.empty(WORK_SIZE)
+    w = scratch()
     r = 0
     for step in range(n_steps + 1):
         t = step * dt
