@@ -193,6 +193,14 @@ class Simulator:
         store keys runs on it, so a change re-simulates."""
         return None
 
+    def equivalence_key(self, spec: "RunSpec") -> str | None:
+        """Text that two specs share when this simulator computes the same result for both
+        (apart from the spec the result carries) — a campaign then simulates one of them and
+        gives its result to the other; ``None`` (the default) when the spec equals only
+        itself. It need not look at what the results store key already covers (plugin,
+        version, fingerprint)."""
+        return None
+
     def check_campaign(self, specs: Sequence["RunSpec"]) -> None:
         """Refuse, with one located :class:`~fmea.errors.FmeaInputError`, a campaign this
         simulator cannot do at all (an architecture it cannot simulate, a table with no row of

@@ -30,6 +30,7 @@ quantities (paper Table 4's "steady-state curving parameters").
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -73,6 +74,30 @@ class _Condition:
     deficiency: float
     transition: float
     hand: float = 1.0  # +1 left-hand curve (curving anticlockwise seen from above), -1 right-hand
+
+
+@dataclass(frozen=True)
+class _RunSetup:
+    """One run's own configuration (:meth:`VehicleSimulator._run_setup`): per axle box the
+    traction rod and parallel spring [N/m], whether an actuator sits there and its fault mode;
+    per wheelset the linkage [N/m]; the servo (technology, force [kN]); the fault window
+    [m of the leading wheelset] and the hard-over direction on tangent track."""
+
+    k_rod: np.ndarray
+    k_par: np.ndarray
+    has_act: np.ndarray
+    k_link: np.ndarray
+    servo: tuple[str, float]
+    mode: np.ndarray
+    f_from: float
+    f_until: float
+    tangent_sign: float
+
+    def describe(self) -> tuple:
+        """Everything as plain, comparable values."""
+        return (self.k_rod.tolist(), self.k_par.tolist(), self.has_act.tolist(), self.k_link.tolist(),
+                (self.servo[0].upper(), self.servo[1]), self.mode.tolist(), self.f_from, self.f_until,
+                self.tangent_sign)
 
 
 def _number(spec: RunSpec, key: str, default: float | None = None) -> float:
@@ -209,7 +234,6 @@ class VehicleSimulator(Simulator):
     def fingerprint(self) -> str:
         """What besides name and version determines the results: every vehicle and run
         parameter (a results store keys runs on it, so changing a parameter reruns)."""
-        import dataclasses
         import hashlib
         import json
 
@@ -361,6 +385,68 @@ class VehicleSimulator(Simulator):
         return state
 
     # -- internals -----------------------------------------------------------------------
+    def _run_setup(self, spec: RunSpec, cond: _Condition) -> "_RunSetup":
+        """What of ``spec`` the integration uses besides its condition and track: stiffnesses,
+        actuators, servo, fault modes and window (raises a located :class:`SimulationError`)."""
+        p, rp = self.params, self.run_params
+        k_rod = np.zeros(8); k_par = np.zeros(8); has = np.zeros(8, bool); k_link = np.zeros(4)
+        mode = np.full(8, FAULT_NONE); f_from = math.inf; f_until = math.inf; tsign = 1.0
+        servo = ("HSA", 20.0)
+        sd = spec.scheme_data
+        positions = list(sd.get("positions") or [])
+        if not positions:
+            k_rod[:] = float(sd.get("passive_stiffness_N_per_m") or p.k_traction_rod)
+            return _RunSetup(k_rod, k_par, has, k_link, servo, mode, f_from, f_until, tsign)
+        active = [ch for ch in sd.get("channels", []) if ch.get("role", "active") == "active"] or list(sd["channels"])
+        ch = active[0]
+        servo = (str(ch["technology"]), float(ch["force_max_kN"]))
+        for name in positions:
+            has[_BOXES.index(name)] = True
+        for link in sd.get("linkages") or []:
+            k_link[int(link["positions"][0].split("-")[0][1:]) - 1] = p.k_linkage
+        if sd.get("backup") == "parallel-spring":
+            k_par[:] = float(sd.get("parallel_spring_N_per_m") or p.k_parallel)
+        if spec.failure is not None:
+            fs = FaultSpec.from_failure_data(spec.failure_data, location=f"{spec.label}: failure_data")
+            targets = list(spec.failure_data.get("targets") or [])
+            if fs.target == "all" or not targets:
+                if fs.target == "one":
+                    targets = [fs.actuator]
+                elif fs.target == "group":
+                    targets = [f"w{fs.wheelset}-left", f"w{fs.wheelset}-right"]
+                else:
+                    targets = _BOXES
+            for name in targets:
+                if name not in _BOXES:
+                    raise SimulationError(f"{spec.label}: failure_data.targets", f"unknown actuator position {name!r}; expected w1-left … w4-right")
+                j = _BOXES.index(name)
+                if has[j]:
+                    mode[j] = _FAULT_CODES[fs.mode]
+            start = float(spec.failure_data.get("start_position_m", rp.fault_position_m))
+            f_from = start
+            if sd.get("backup") == "redundant":
+                f_until = start + cond.speed * fs.detection_delay_s
+            tsign = fs.tangent_sign
+        return _RunSetup(k_rod, k_par, has, k_link, servo, mode, f_from, f_until, tsign)
+
+    def equivalence_key(self, spec: RunSpec) -> str | None:
+        """The same text for two specs whose integrations are the same — same condition,
+        track and seed, stiffnesses, actuators and servo, and the same fault over the same
+        stretch — so that a campaign simulates them once (a stand-by that takes over at the
+        fault's onset leaves the run fault-free; a scheme's id, its back-up label and the
+        fault tree behind a failure case do not enter the physics); ``None`` for a spec this
+        simulator cannot run."""
+        try:
+            cond = _condition(spec)
+            setup = self._run_setup(spec, cond)
+        except (SimulationError, KeyError, TypeError, ValueError):
+            return None
+        if not setup.f_from < setup.f_until:  # the fault never acts: exactly the fault-free run
+            setup = dataclasses.replace(setup, mode=np.full(8, FAULT_NONE), f_from=math.inf, f_until=math.inf,
+                                        tangent_sign=1.0)
+        seed = spec.seed if spec.irregularity else None
+        return repr((cond, spec.irregularity, seed, setup.describe(), sorted(spec.options.items())))
+
     def _configure(self, specs: list[RunSpec], cond: _Condition, n_steps: int | None = None):
         """The batch configuration of ``specs`` (one condition ``cond``), the steps of the run
         (or ``n_steps``: none are counted or bounded) and the arc of a curve."""
@@ -372,57 +458,22 @@ class VehicleSimulator(Simulator):
         grid = np.arange(-40.0, length + 40.0, GRID_DS)
         tv = np.empty((B, 6, grid.size))
         cache: dict[tuple, np.ndarray] = {}
-        k_rod = np.zeros((B, 8)); k_par = np.zeros((B, 8)); has = np.zeros((B, 8), bool)
-        k_link = np.zeros((B, 4)); servo_par = [[servo_params("HSA", 20.0)] * 8 for _ in range(B)]
-        mode = np.full((B, 8), FAULT_NONE); f_from = np.full(B, np.inf); f_until = np.full(B, np.inf)
-        tsign = np.ones(B)
+        setups = [self._run_setup(spec, cond) for spec in specs]
         for b, spec in enumerate(specs):
             key = (spec.irregularity, spec.seed)
             if key not in cache:
                 irr = _irregularity(rp.irregularity_level, spec.seed, length + 40.0) if spec.irregularity else None
                 cache[key] = _track_values(layout, irr, grid, cond.hand)
             tv[b] = cache[key]
-            sd = spec.scheme_data
-            positions = list(sd.get("positions") or [])
-            if not positions:
-                k_rod[b] = float(sd.get("passive_stiffness_N_per_m") or p.k_traction_rod)
-                continue
-            active = [ch for ch in sd.get("channels", []) if ch.get("role", "active") == "active"] or list(sd["channels"])
-            ch = active[0]
-            servo_par[b] = [servo_params(str(ch["technology"]), float(ch["force_max_kN"]))] * 8
-            for name in positions:
-                has[b, _BOXES.index(name)] = True
-            for link in sd.get("linkages") or []:
-                k_link[b, int(link["positions"][0].split("-")[0][1:]) - 1] = p.k_linkage
-            if sd.get("backup") == "parallel-spring":
-                k_par[b] = float(sd.get("parallel_spring_N_per_m") or p.k_parallel)
-            if spec.failure is not None:
-                fs = FaultSpec.from_failure_data(spec.failure_data, location=f"{spec.label}: failure_data")
-                targets = list(spec.failure_data.get("targets") or [])
-                if fs.target == "all" or not targets:
-                    if fs.target == "one":
-                        targets = [fs.actuator]
-                    elif fs.target == "group":
-                        targets = [f"w{fs.wheelset}-left", f"w{fs.wheelset}-right"]
-                    else:
-                        targets = _BOXES
-                for name in targets:
-                    if name not in _BOXES:
-                        raise SimulationError(f"{spec.label}: failure_data.targets", f"unknown actuator position {name!r}; expected w1-left … w4-right")
-                    j = _BOXES.index(name)
-                    if has[b, j]:
-                        mode[b, j] = _FAULT_CODES[fs.mode]
-                start = float(spec.failure_data.get("start_position_m", rp.fault_position_m))
-                f_from[b] = start
-                if sd.get("backup") == "redundant":
-                    f_until[b] = start + cond.speed * fs.detection_delay_s
-                tsign[b] = fs.tangent_sign
+        servo_par = [servo_params(*u.servo) for u in setups for _ in range(8)]
         cfg = BatchConfig(
             speed=np.full(B, cond.speed), track=TrackGrid(float(grid[0]), GRID_DS, tv), s_start=np.zeros(B),
-            k_rod=k_rod, k_par=k_par, has_act=has, k_link=k_link,
-            servo=ServoArrays.from_params([q for row in servo_par for q in row], explicit=True).reshape((B, 8)),
-            stroke=np.full((B, 8), 0.010), fault_mode=mode,
-            fault_from=f_from, fault_until=f_until, tangent_sign=tsign, k_bushing=p.k_bushing, n_steps=n_steps)
+            k_rod=np.array([u.k_rod for u in setups]), k_par=np.array([u.k_par for u in setups]),
+            has_act=np.array([u.has_act for u in setups]), k_link=np.array([u.k_link for u in setups]),
+            servo=ServoArrays.from_params(servo_par, explicit=True).reshape((B, 8)),
+            stroke=np.full((B, 8), 0.010), fault_mode=np.array([u.mode for u in setups]),
+            fault_from=np.array([u.f_from for u in setups]), fault_until=np.array([u.f_until for u in setups]),
+            tangent_sign=np.array([u.tangent_sign for u in setups]), k_bushing=p.k_bushing, n_steps=n_steps)
         return cfg, n_steps, arc
 
     def _run_group_safe(self, specs: list[RunSpec]) -> "list[RunResult] | tuple[str, str]":

@@ -4,9 +4,13 @@ The flow, for specs ``s_1 … s_n`` and a simulator:
 
 1. key every spec (:func:`~fmea.severity.campaign.keys.run_key`); identical keys are one run;
 2. take what the store already holds (a rerun of the same study simulates nothing);
-3. cut the rest into batches, submit each batch as one task — the worker rebuilds the
+3. group the rest by the simulator's :meth:`~fmea.severity.simulator.Simulator.equivalence_key`:
+   runs it computes identically (two schemes with the same physics in a failure case) are
+   simulated once, or not at all when the store holds an equal run of the campaign — each
+   still gets its own result (its own spec) under its own key;
+4. cut the rest into batches, submit each batch as one task — the worker rebuilds the
    simulator once per batch — keeping a bounded number of tasks in flight;
-4. as each task completes, write its successful results to the store in one transaction
+5. as each task completes, write its successful results to the store in one transaction
    (the parent is the only writer, so a killed worker loses only its unfinished batch) and
    record failures with the spec's label; a failed run is never stored.
 
@@ -16,6 +20,7 @@ simulated, cached and failed runs and the wall time.
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import pickle
@@ -68,7 +73,9 @@ class RunFailure:
 class CampaignReport:
     """What a campaign did. ``results[i]`` is the result of ``specs[i]`` (``None`` if that run
     failed or was not supported); counts are of unique runs: ``simulated`` now, found
-    ``cached`` in the store, ``failed``, and ``unsupported`` (the simulator's ``supports()``
+    ``cached`` in the store, ``equivalent`` (given the result of an equal run simulated now
+    or stored, :meth:`~fmea.severity.simulator.Simulator.equivalence_key`), ``failed``, and
+    ``unsupported`` (the simulator's ``supports()``
     said no — a recorded table without that row, say; not an error, listed in
     ``unsupported_specs``); ``duplicates`` is how many specs repeated an earlier one;
     ``wall_time_s`` is the campaign's wall-clock time in seconds. Duplicate specs share one
@@ -87,11 +94,12 @@ class CampaignReport:
     unsupported_specs: list[RunSpec] = field(default_factory=list)
     simulator: str = ""
     executor: str = ""
+    equivalent: int = 0
 
     @property
     def unique(self) -> int:
         """Number of distinct runs (specs after deduplication)."""
-        return self.simulated + self.cached + self.failed + self.unsupported
+        return self.simulated + self.cached + self.equivalent + self.failed + self.unsupported
 
     @property
     def ok(self) -> bool:
@@ -109,7 +117,8 @@ class CampaignReport:
         rate = f", {executed / self.wall_time_s:.2f} runs/s" if executed and self.wall_time_s > 0 else ""
         return (
             f"{len(self.specs)} specs, {self.unique} unique runs: {self.simulated} simulated, "
-            f"{self.cached} cached, {self.failed} failed"
+            + (f"{self.equivalent} equal to one of those or to a stored one, " if self.equivalent else "")
+            + f"{self.cached} cached, {self.failed} failed"
             + (f", {self.unsupported} not supported by the simulator" if self.unsupported else "")
             + f" in {self.wall_time_s:.2f} s{rate}"
             f" ({self.simulator} on {self.executor})"
@@ -188,16 +197,28 @@ class _Campaign:
         self.unsupported: dict[str, RunSpec] = {}
         self.cached = 0
         self.simulated = 0
+        self.equivalent = 0
         self.total = 0
         self.pool_broken = False
+        #: runs that take the result of the run they are keyed under (equivalence_key)
+        self.followers: dict[str, list[tuple[str, RunSpec]]] = {}
 
     def snapshot(self) -> CampaignProgress:
         return CampaignProgress(
-            self.total, self.simulated, self.cached, len(self.failures), time.perf_counter() - self.started
+            self.total, self.simulated, self.cached + self.equivalent, len(self.failures),
+            time.perf_counter() - self.started
         )
 
     def fail(self, key: str, spec: RunSpec, message: str, text: str = "") -> None:
         self.failures[key] = RunFailure(spec, key, SimulationError(spec.label, message), text)
+        for other_key, other in self.followers.pop(key, []):
+            self.fail(other_key, other, message, text)
+
+    def share(self, key: str, result: RunResult) -> list[tuple[str, RunResult]]:
+        """The results of the runs that follow ``key``'s: ``result`` with each one's spec."""
+        out = [(other_key, _as_run(result, other)) for other_key, other in self.followers.pop(key, [])]
+        self.equivalent += len(out)
+        return out
 
     def collect(self, future: Future, batch: list[tuple[str, RunSpec]]) -> None:
         """Record a finished task: store its results in one transaction, note its failures."""
@@ -223,11 +244,14 @@ class _Campaign:
         for index in set(range(len(batch))) - seen:
             key, spec = batch[index]
             self.fail(key, spec, "the worker returned no outcome for this run")
+        simulated = len(good)
+        for key, result in list(good):
+            good.extend(self.share(key, result))
         if self.store is not None and good:
             self.store.put_many(good)
         for key, result in good:
             self.results[key] = result
-        self.simulated += len(good)
+        self.simulated += simulated
 
 
 def run_campaign(
@@ -309,6 +333,7 @@ def run_campaign(
         else:
             state.unsupported[key] = spec
     state.total -= len(state.unsupported)  # progress counts runs that get an outcome
+    todo = _simulate_once(todo, live, state)
 
     sink = progress_sink(progress)
     kind = "nothing to run"
@@ -333,11 +358,57 @@ def run_campaign(
         duplicates=len(spec_list) - len(unique),
         wall_time_s=time.perf_counter() - started,
         failures=failures,
+        equivalent=state.equivalent,
         unsupported=len(state.unsupported),
         unsupported_specs=list(state.unsupported.values()),
         simulator=f"{live.name} {live.version}",
         executor=kind,
     )
+
+
+def _as_run(result: RunResult, spec: RunSpec) -> RunResult:
+    """``result`` as the result of ``spec``, an equal run (a copy; ``metadata["same_run_as"]``
+    names the run that was simulated)."""
+    data = result.to_dict()
+    data["spec"] = spec.to_dict()
+    data["metadata"] = {**data["metadata"], "same_run_as": result.metadata.get("same_run_as", result.spec.label)}
+    return RunResult.from_dict(copy.deepcopy(data))
+
+
+def _simulate_once(todo: list[tuple[str, RunSpec]], live: Simulator, state: _Campaign) -> list[tuple[str, RunSpec]]:
+    """The runs of ``todo`` to simulate: one per :meth:`~Simulator.equivalence_key`. A run equal
+    to a stored run of the campaign takes its result now (and is stored under its own key); one equal to
+    another run of ``todo`` follows it (:meth:`_Campaign.share`)."""
+    def equivalence(spec: RunSpec) -> str | None:
+        try:
+            return live.equivalence_key(spec)
+        except Exception:  # a faulty hook costs a simulation, never a wrong result
+            return None
+
+    stored: dict[str, RunResult] = {}
+    for result in state.results.values():
+        eq = equivalence(result.spec)
+        if eq is not None:
+            stored.setdefault(eq, result)
+    leaders: dict[str, str] = {}
+    out: list[tuple[str, RunSpec]] = []
+    served: list[tuple[str, RunResult]] = []
+    for key, spec in todo:
+        eq = equivalence(spec)
+        if eq is not None and eq in stored:
+            served.append((key, _as_run(stored[eq], spec)))
+        elif eq is not None and eq in leaders:
+            state.followers.setdefault(leaders[eq], []).append((key, spec))
+        else:
+            if eq is not None:
+                leaders[eq] = key
+            out.append((key, spec))
+    if served:
+        if state.store is not None:
+            state.store.put_many(served)
+        state.results.update(served)
+        state.equivalent += len(served)
+    return out
 
 
 def _check_executor_args(executor: Any, workers: Any, scheduler: Any) -> None:

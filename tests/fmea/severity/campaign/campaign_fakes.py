@@ -126,6 +126,26 @@ class Unpicklable(FakeSimulator):
         self.hook = lambda: None
 
 
+class SchemeBlindFake(FakeSimulator):
+    """A fake whose results ignore the scheme (as the vehicle's ignore a scheme's id and its
+    fault tree): its indicators are those of the spec with the scheme blanked, and it says so
+    through ``equivalence_key``."""
+
+    @staticmethod
+    def physics(spec: RunSpec) -> RunSpec:
+        """``spec`` with what the fake ignores blanked out."""
+        return RunSpec(scheme="", condition=spec.condition, failure=spec.failure, seed=spec.seed,
+                       condition_data=spec.condition_data)
+
+    def equivalence_key(self, spec: RunSpec) -> str | None:
+        return self.physics(spec).to_json()
+
+    def run(self, spec: RunSpec) -> RunResult:
+        result = super().run(spec)
+        result.indicators = expected_indicators(self.physics(spec))
+        return result
+
+
 def make_specs(n: int, *, scheme: str = "A1", failure: str | None = "max-force-one", start: int = 0) -> list[RunSpec]:
     """``n`` distinct specs differing by seed (``start`` … ``start + n - 1``)."""
     return [
