@@ -72,7 +72,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.ndimage import minimum_filter1d
 
 from fmea.errors import SimulationError
 
@@ -295,6 +294,7 @@ def build_contact_table(
     """
     if not (0 < dy < y_max <= 0.015):
         raise SimulationError("contact table", f"expected 0 < dy < y_max <= 0.015 m, got dy={dy}, y_max={y_max}")
+    from scipy.ndimage import minimum_filter1d  # here: a command that loads the cached lookup never needs it
     geom = geometry or WheelRailGeometry()
     side = _LeftSide(geom, wheel_step_mm)
     n_half = int(round(y_max / dy))

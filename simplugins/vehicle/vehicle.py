@@ -60,6 +60,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -145,8 +146,28 @@ class ContactLookup:
 
 @lru_cache(maxsize=4)
 def contact_lookup(geometry: WheelRailGeometry | None = None) -> ContactLookup:
-    """The two-slot contact lookup of the S1002/60E1 table for ``geometry`` (built once per
-    process, about 1 s)."""
+    """The two-slot contact lookup of the S1002/60E1 table for ``geometry``: built once (1–2 s)
+    and then loaded from the disk cache of :mod:`.table_cache`, keyed on the geometry and the
+    source of the modules that compute it (this one, :mod:`.contact`, :mod:`.profiles`,
+    :mod:`.creep`)."""
+    from . import contact as contact_module, creep, profiles
+    from .table_cache import cached_arrays
+
+    geom = geometry or WheelRailGeometry()
+
+    def compute() -> dict[str, np.ndarray]:
+        lk = build_contact_lookup(geom)
+        return {"values": lk.values, "scalars": np.array([lk.y0, lk.dy, lk.n, lk.y_max, lk.r0, lk.b0])}
+
+    sources = [Path(m.__file__) for m in (contact_module, creep, profiles)] + [Path(__file__)]
+    arrays = cached_arrays("contact-lookup", repr(geom), sources, compute)
+    y0, dy, n, y_max, r0, b0 = (float(v) for v in arrays["scalars"])
+    return ContactLookup(y0, dy, int(n), arrays["values"], y_max, r0, b0)
+
+
+def build_contact_lookup(geometry: WheelRailGeometry) -> ContactLookup:
+    """Compute the two-slot contact lookup (see :class:`ContactLookup`) from the rigid contact
+    table of ``geometry`` (:func:`.contact.contact_table`)."""
     from .contact import GAP2_FAR
 
     tab = contact_table(geometry)
