@@ -2,8 +2,10 @@
 
 Turns :class:`~fmea.severity.simulator.RunSpec` s (scheme, failure case, running condition, seed) into
 EN 14363 indicators by simulating the vehicle of :mod:`.vehicle`. :meth:`VehicleSimulator.run_many`
-integrates all runs of one running condition in a single batched RK4 integration (the
-campaign runner calls it when present); :meth:`VehicleSimulator.run` is ``run_many([spec])``.
+spreads a batch over the simulator's worker processes, one run per task (the campaign
+runner calls it when present); :meth:`VehicleSimulator.run` is ``run_many([spec])``. Each run
+is one RK4 integration of the compiled kernel. The campaign simulates runs that
+:meth:`VehicleSimulator.equivalence_key` calls equal once.
 
 Indicators (lists per wheelset, leading first), all from the assessment section (the first
 ``RunParams.settle_m`` metres are dropped):
@@ -317,8 +319,9 @@ class VehicleSimulator(Simulator):
         return self.run_many([spec])[0]
 
     def run_many(self, specs: Sequence[RunSpec]) -> list[RunResult]:
-        """Simulate many runs, batched: one vectorised integration per running condition
-        (runs of one condition share the step count). Results in the order of ``specs``."""
+        """Simulate many runs: over the simulator's worker processes one run per task, longest
+        first; in this process (``workers=1``) one task per running condition. Results in the
+        order of ``specs``; the first failing spec's :class:`SimulationError` is raised."""
         specs = list(specs)
         groups: dict[tuple, list[int]] = {}
         for i, spec in enumerate(specs):
@@ -327,29 +330,31 @@ class VehicleSimulator(Simulator):
                 raise SimulationError(spec.label, "not supported by the vehicle simulator (scheme layout, technology, failure type or condition)")
             c = _condition(spec)
             groups.setdefault((c.speed, c.radius, c.deficiency, c.transition, c.hand), []).append(i)
-        # split every condition's runs into as many batches as workers, then run the
-        # batches in parallel processes (each batch is one vectorised integration)
-        tasks: list[list[int]] = []
-        for idx in groups.values():
-            n = max(1, min(self.workers, len(idx)))
-            tasks.extend([idx[k::n] for k in range(n)])
-        results: list[RunResult | None] = [None] * len(specs)
-        batches = [[specs[i] for i in idx] for idx in tasks]
-        if self.workers > 1 and len(tasks) > 1:
-            pool = self._worker_pool(batches[0][0])
+        if self.workers > 1 and len(specs) > 1:
+            # one run per task, longest first: the pool's workers take the next task as they
+            # finish, so none waits for a slower worker's batch (runs are integrated one by
+            # one in any case; a task costs a few milliseconds to send and set up)
+            cost = [(-_run_size(_condition(specs[idx[0]]), self.run_params)[1], i) for idx in groups.values() for i in idx]
+            tasks = [[i] for _, i in sorted(cost)]
+            pool = self._worker_pool(specs[tasks[0][0]])
             try:
-                done = list(pool.map(self._run_group_safe, batches))
+                done = list(pool.map(self._run_group_safe, [[specs[i] for i in t] for t in tasks]))
             except BaseException:
                 self.close()  # a broken or interrupted pool is not reused
                 raise
         else:
-            done = [self._run_group_safe(b) for b in batches]
-        for item in done:
-            if isinstance(item, tuple):  # (location, message) of a SimulationError
-                raise SimulationError(*item)
+            tasks = list(groups.values())  # one task per condition: its track is set up once
+            done = [self._run_group_safe([specs[i] for i in t]) for t in tasks]
+        results: list[RunResult | None] = [None] * len(specs)
+        errors: dict[int, tuple[str, str]] = {}
         for idx, res in zip(tasks, done):
+            if isinstance(res, tuple):  # (location, message) of a SimulationError
+                errors[idx[0]] = res
+                continue
             for i, r in zip(idx, res):
                 results[i] = r
+        if errors:
+            raise SimulationError(*errors[min(errors)])
         return results  # type: ignore[return-value]
 
     def _worker_pool(self, spec: RunSpec):
