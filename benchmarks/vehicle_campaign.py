@@ -81,19 +81,39 @@ def bench_single(seconds: float = 30.0) -> None:
 
 
 def campaign(workers: int | None = None):
-    """Run the full paper campaign batched; returns (study, simulator, results by spec key, wall)."""
+    """Run the full paper campaign as ``fmea run`` does (in-process batches of 16 through the
+    campaign runner, no store; runs the simulator calls equal simulated once); returns (study,
+    simulator, results by spec key, wall)."""
+    from fmea.severity.assess import in_process_batch_size
+    from fmea.severity.campaign import run_campaign
+
     study = load_study()
     sim = VehicleSimulator(workers=workers)
     specs = plan_runs(study)
     specs += [run_spec(study, "passive", None, c) for c in study.conditions]
     t0 = time.perf_counter()
-    results = sim.run_many(specs)
+    cpu0 = time.process_time() + _children_cpu()
+    report = run_campaign(specs, sim, executor="serial", batch_size=in_process_batch_size(len(specs)))
+    report.raise_for_failures()
+    results = report.results
     wall = time.perf_counter() - t0
+    sim.close()  # the workers' CPU time is counted once they have ended
+    cpu = time.process_time() + _children_cpu() - cpu0
     sim_time = sum(r.metadata["simulated_time_s"] for r in results)
     print(f"campaign    : {len(specs)} runs ({len(row_keys(study))} worksheet rows + fault-free references + passive), "
-          f"{sim_time:.0f} s simulated in {wall:.1f} s wall on {sim.workers} process(es) -> "
-          f"{len(specs) / wall:.2f} runs/s ({1e3 * wall / len(specs):.0f} ms wall per run), real-time factor {wall / sim_time:.3f}")
+          f"{report.simulated} simulated ({report.equivalent} equal to one of them), {sim_time:.0f} s simulated in "
+          f"{wall:.1f} s wall on {sim.workers} process(es), {cpu:.1f} s CPU (this process and its workers) -> "
+          f"{report.simulated / wall:.2f} runs/s ({1e3 * wall / report.simulated:.0f} ms wall per simulated run)")
     return study, sim, {s.key(): r for s, r in zip(specs, results)}, wall
+
+
+def _children_cpu() -> float:
+    """CPU seconds (user + sys) of this process's finished children (the simulator's workers
+    once closed)."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def records_campaign(records: int, workers: int | None = None) -> None:
@@ -124,7 +144,8 @@ def records_campaign(records: int, workers: int | None = None) -> None:
         sim_time = sum(r.metadata["simulated_time_s"] for r in report.results if r is not None)
         wall = report.wall_time_s
         print(f"records     : {records} record(s) x {len(row_keys(study))} rows -> {len(specs)} runs "
-              f"(faulty + fault-free references), {report.simulated} simulated, {report.cached} cached, "
+              f"(faulty + fault-free references), {report.simulated} simulated, {report.equivalent} equal to "
+              f"a simulated one, {report.cached} cached, "
               f"{sim_time:.0f} s simulated in {wall:.1f} s wall ({report.executor}) -> "
               f"{report.simulated / wall:.2f} runs/s, real-time factor {wall / sim_time:.3f}")
         again = run_campaign(specs, VehicleSimulator, store=store, **where)

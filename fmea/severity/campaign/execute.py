@@ -41,7 +41,7 @@ from fmea.severity.campaign.executors import (
     given_executor,
     process_pool,
 )
-from fmea.severity.campaign.keys import canonical_options, run_key
+from fmea.severity.campaign.keys import canonical_options, run_keys
 from fmea.severity.campaign.progress import CampaignProgress, ProgressCallback, progress_sink
 from fmea.severity.campaign.store import ResultStore
 from fmea.severity.campaign.worker import NOT_RUN, RunOutcome, SimulatorRef, run_batch
@@ -306,7 +306,7 @@ def run_campaign(
     _check_executor_args(executor, workers, scheduler)
     ref, live = _resolve_simulator(simulator, options)
 
-    keys = [run_key(spec, live, options) for spec in spec_list]
+    keys = run_keys(spec_list, live, options)
     unique: dict[str, RunSpec] = {}
     for key, spec in zip(keys, spec_list):
         unique.setdefault(key, spec)
@@ -377,8 +377,8 @@ def _as_run(result: RunResult, spec: RunSpec) -> RunResult:
 
 def _simulate_once(todo: list[tuple[str, RunSpec]], live: Simulator, state: _Campaign) -> list[tuple[str, RunSpec]]:
     """The runs of ``todo`` to simulate: one per :meth:`~Simulator.equivalence_key`. A run equal
-    to a stored run of the campaign takes its result now (and is stored under its own key); one equal to
-    another run of ``todo`` follows it (:meth:`_Campaign.share`)."""
+    to a stored run of the campaign takes its result now (and is stored under its own key);
+    one equal to another run of ``todo`` follows it (:meth:`_Campaign.share`)."""
     def equivalence(spec: RunSpec) -> str | None:
         try:
             return live.equivalence_key(spec)

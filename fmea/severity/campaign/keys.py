@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from fmea.severity.simulator import RunSpec, Simulator
 
@@ -60,8 +60,11 @@ def run_key(spec: RunSpec, simulator: Simulator, options: Mapping[str, Any] | No
     Hashes the spec's canonical JSON (which includes the seed), the plugin name, the plugin
     version and :func:`simulator_fingerprint`.
     """
-    return spec.key(
-        f"plugin:{simulator.name}",
-        f"version:{simulator.version}",
-        simulator_fingerprint(simulator, options),
-    )
+    return run_keys([spec], simulator, options)[0]
+
+
+def run_keys(specs: Sequence[RunSpec], simulator: Simulator, options: Mapping[str, Any] | None = None) -> list[str]:
+    """:func:`run_key` of each spec, the simulator's fingerprint computed once (the vehicle's
+    hashes every parameter)."""
+    fingerprint = simulator_fingerprint(simulator, options)
+    return [spec.key(f"plugin:{simulator.name}", f"version:{simulator.version}", fingerprint) for spec in specs]
