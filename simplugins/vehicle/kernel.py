@@ -34,6 +34,8 @@ from .actuator_params import ANTI_WINDUP_TIME
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 
 FAULT_NONE, FAULT_INVERSE, FAULT_MAX, FAULT_ZERO = 0, 1, 2, 3
+#: cbrt(1e-3), the Hertz scale of a contact slot without load (most flange-side slots)
+_CBRT_FLOOR = float(np.cbrt(1e-3))
 
 #: Scalar parameters, in this order (:func:`pack_params`).
 PARAM_NAMES = (
@@ -396,7 +398,7 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
             N0[j, 0], N0[j, 1] = normal_loads(Q8[j], cs[j, 0, 0], cs[j, 1, 0], geo[j, 0, 3],
                                                geo[j, 1, 3], geo[j, 0, 6], geo[j, 1, 6], 4)
             for s in range(2):
-                c13 = np.cbrt(max(N0[j, s], 1e-3))
+                c13 = np.cbrt(N0[j, s]) if N0[j, s] > 1e-3 else _CBRT_FLOOR  # the floor of max(N, 1e-3)
                 a_[j, s] = geo[j, s, 4] * c13
                 b_[j, s] = geo[j, s, 5] * c13
                 f11[j, s] = G * a_[j, s] * b_[j, s] * geo[j, s, 7]
