@@ -96,10 +96,10 @@ def _lines(value: Any, width: float) -> int:
     """Lines a wrapped cell needs at a column width (in Excel's character units)."""
     if not isinstance(value, str) or not value:
         return 1
-    per_line = max(1.0, width * 1.15)
+    per_line = width * 1.15 if width * 1.15 > 1.0 else 1.0
     if "\n" not in value:
-        return max(1, math.ceil(len(value) / per_line))
-    return sum(max(1, math.ceil(len(part) / per_line)) for part in value.split("\n"))
+        return math.ceil(len(value) / per_line) or 1
+    return sum(math.ceil(len(part) / per_line) or 1 for part in value.split("\n"))
 
 
 def _wrapped(columns: Sequence[L.Column]) -> list[tuple[int, float]]:
@@ -113,9 +113,15 @@ def _fit_row(values: Sequence[Any], wrapped: Sequence[tuple[int, float]], max_li
     lines = 1
     n = len(values)
     for j, width in wrapped:
-        v = values[j] if j < n else None
+        if j >= n:
+            continue
+        v = values[j]
         if type(v) is str and (len(v) > width or "\n" in v):
-            lines = max(lines, _lines(v, width))
+            k = _lines(v, width)
+            if k > lines:
+                lines = k
+                if lines >= max_lines:
+                    break
     return 15 * min(lines, max_lines) if lines > 1 else None
 
 

@@ -59,6 +59,7 @@ def mutation(draw):
     return name, data
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(mutation())
 def test_a_mutated_study_is_run_or_refused_in_one_located_line(tmp_path_factory, case):

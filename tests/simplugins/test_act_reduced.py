@@ -17,6 +17,7 @@ TOL_X = 0.05e-3
 TOL_F = 0.01 * 20e3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tech", ["HSA", "EHA"])
 def test_reduced_follows_detailed_on_the_bench(tech):
     d, r = run_bench(tech, "detailed"), run_bench(tech, "reduced")
@@ -24,6 +25,7 @@ def test_reduced_follows_detailed_on_the_bench(tech):
     assert np.max(np.abs(d.force_N - r.force_N)) < TOL_F
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tech", ["HSA", "EHA"])
 def test_reduced_follows_detailed_on_a_steering_manoeuvre(tech):
     # R250 at 72.7 km/h with 100 m transitions (paper Section 3.4); ΔL = a b / R = 5.25 mm.
@@ -57,6 +59,7 @@ def test_vectorised_over_actuators_matches_one_at_a_time(model):
     np.testing.assert_array_equal(model.derivatives(state.ravel(), inputs), dall)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tech", ["HSA", "EHA"])
 def test_implicit_step_is_stable_where_explicit_euler_is_not(tech):
     # Rod held at x = 0 with the reference at 1 mm: the force runs into the stall limit, where
@@ -97,6 +100,7 @@ def test_reduced_rejects_bad_parameters():
         ReducedActuator(HSA().params, bushing_stiffness=0.0)
 
 
+@pytest.mark.slow
 def test_imex_coupling_with_a_mechanical_model():
     # The vehicle pattern: the mechanical states step explicitly (symplectic Euler) with the
     # actuator force, the actuator states step by backward Euler with x, ẋ held. At 1 ms on

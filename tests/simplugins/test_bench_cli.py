@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import csv
 
+import pytest
+
 from conftest import run_cli, run_cli_subprocess
 
 
+@pytest.mark.slow
 def test_bench_cli_writes_csv_and_plot(tmp_path):
     code, out, err = run_cli("bench-actuator", "--tech", "EHA", "--model", "reduced", "--out", str(tmp_path))
     assert code == 0, err

@@ -7,6 +7,8 @@ import io
 import json
 import shutil
 
+import pytest
+
 from conftest import run_cli, run_cli_subprocess
 from fmu_study import configure, fmus  # noqa: F401 - the fixture
 from fmu_builder import yq
@@ -19,6 +21,7 @@ def test_fmea_plugins_lists_fmu():
     assert fmu["error"] is None and "FMI 2.0/3.0 co-simulation FMU" in fmu["description"]
 
 
+@pytest.mark.slow
 def test_a_study_runs_end_to_end_on_an_fmu(study_copy, tmp_path, fmus):
     shutil.copy(fmus["3.0"], study_copy / "bogie.fmu")
     configure(study_copy, "bogie.fmu")  # relative to the study folder

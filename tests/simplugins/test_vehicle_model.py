@@ -39,6 +39,7 @@ def test_plugin_protocol(sim):
     assert s.name == "vehicle" and s.version and s.description
 
 
+@pytest.mark.slow
 def test_static_wheel_loads_on_ideal_tangent(study, sim):
     # Hand calculation: Q0 = (30 + 2*3 + 4*1.8) t * 9.81 / 8 wheels = 52.97 kN (paper Table 3 masses).
     spec = run_spec(study, "passive", None, "tangent", irregularity=False)

@@ -11,6 +11,8 @@ import signal
 import subprocess
 import sys
 import time
+
+import pytest
 from pathlib import Path
 
 from vehicle_standin import WORKTREE, alive, child_env, install_entry_point
@@ -32,6 +34,7 @@ def _runs(log_dir: Path) -> int:
     return total
 
 
+@pytest.mark.slow
 def test_killed_fmea_run_leaves_no_vehicle_worker_and_keeps_finished_runs(tmp_path: Path) -> None:
     site = install_entry_point(tmp_path / "site")
     logs = tmp_path / "logs"

@@ -50,6 +50,7 @@ def _servo_on_spring(tech: str, t_end: float, reference, override: float = np.na
     return t, xs, fs
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tech", ["HSA", "EHA"])
 def test_vehicle_servo_follows_the_bench_reduced_actuator(tech):
     ref = bench.run_bench(tech, "reduced")

@@ -110,6 +110,7 @@ def check_trees(scram: str, tmp_path: Path, groups: list[list[FaultTree]]) -> in
     return n
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("study_dir", ["paper", "locomotive"])
 def test_export_mef_of_each_bundled_study_agrees_with_scram(scram, tmp_path, study_dir):
     """`fmea export-mef` writes every cell's, hazard's and own tree of a study, one file each:

@@ -340,6 +340,7 @@ def test_any_study_reads_back_the_same(study):
         assert_same(write_and_load(study, Path(tmp) / "s"), study)
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(mutated_studies(texts=cell_texts, plain_values=cell_values, extra_keys=own_columns))
 def test_any_study_reads_back_the_same_through_its_workbook(study):
