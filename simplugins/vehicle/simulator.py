@@ -200,7 +200,7 @@ class VehicleSimulator(Simulator):
 
     name = "vehicle"
     version = "0.2.0"
-    description = ("Bundled numpy vehicle model: car body, 2 bogies, 4 wheelsets, S1002/60E1 contact, "
+    description = ("Bundled vehicle model (numpy, numba-compiled equations of motion): car body, 2 bogies, 4 wheelsets, S1002/60E1 contact, "
                    "Kalker/SHE creep, reduced HSA/EHA servos, radial steering, ORE B176 track, EN 14363 indicators")
 
     def __init__(self, params: VehicleParams | None = None, run_params: RunParams | None = None,
