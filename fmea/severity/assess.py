@@ -270,7 +270,8 @@ def in_process_batch_size(runs: int) -> int:
     """Runs per in-process batch for a simulator with ``run_many`` (the bundled vehicle spreads
     each batch over its own worker processes): :data:`IN_PROCESS_BATCH`, so that finished runs
     reach the results store while the campaign goes on and a killed campaign loses at most
-    one batch — the paper campaign (132 runs) comes in 9 batches."""
+    one batch — the paper campaign (132 runs, 74 to simulate once equal runs are shared) comes
+    in 5 batches."""
     return max(1, min(runs, IN_PROCESS_BATCH))
 
 
