@@ -14,11 +14,12 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import re
+import warnings
 from dataclasses import MISSING, replace
 from pathlib import Path
 from typing import Any, Mapping
 
-from fmea.errors import FmeaInputError, StudyError
+from fmea.errors import FmeaInputError, FmeaWarning, StudyError
 from fmea.excel import layout as L
 from fmea.excel.fastread import CellBudget, SheetData, read_sheet
 from fmea.excel.limits import DEFAULT_LIMITS, Limits
@@ -113,11 +114,17 @@ def _setting_default(section: str, key: str) -> Any:
     return MISSING if default is REQUIRED or default is None else default
 
 
+class WorkbookReadWarning(FmeaWarning):
+    """A workbook read with a default where an earlier version of the toolkit wrote nothing."""
+
+
 class _Sheet:
     """A table sheet read by its header row: cells by header, with their coordinates.
 
     ``filled`` names the columns the toolkit always writes a value into: a blank there is an
-    error, never read as the parser's default (a blank cant deficiency is not 0.0).
+    error, never read as the parser's default (a blank cant deficiency is not 0.0). A column of
+    :data:`fmea.excel.layout.ADDED_COLUMNS` that the sheet lacks altogether (a workbook written
+    before the toolkit had it) is read as that column's default, with a warning that says so.
     """
 
     def __init__(self, book: str, title: str, data: SheetData, header_row: int, required: tuple[str, ...],
@@ -129,8 +136,15 @@ class _Sheet:
         self.col: dict[str, int] = {}
         self.letter: dict[str, str] = {}
         every = data.rows
-        required = (*required, *(f for f in filled if f not in required))
         header = next((values for r, values in every if r == header_row), ())
+        names = {str(text).strip() for text in header if not _empty(text)}
+        added = L.ADDED_COLUMNS.get(title, {})
+        absent = [name for name in (*required, *filled) if name in added and name not in names]
+        for name in absent:
+            warnings.warn(f"{book}: {title}!{header_row}:{header_row}: no column {name!r} (a workbook written before "
+                          f"the toolkit had it): read as {added[name]}", WorkbookReadWarning, stacklevel=2)
+        filled = tuple(f for f in filled if f not in absent)
+        required = tuple(f for f in (*required, *(f for f in filled if f not in required)) if f not in absent)
         for j, text in enumerate(header, start=1):
             if _empty(text):
                 continue

@@ -202,6 +202,13 @@ CONDITION_COLUMNS = (Column("id", "id", 10), Column("label", "label", 44, wrap=T
                      Column("hand", "hand", 7, note="left or right curve"),
                      Column("irregularity", "irregularity", 22, wrap=True))
 CONDITION_FILLED = ("cant_deficiency_m_per_s2", "transition_length_m", "hand")
+#: Per sheet, the columns the toolkit added after its first workbooks, and how a workbook
+#: without the column altogether is read (their fields' defaults; a blank cell in the column
+#: is still an error).
+ADDED_COLUMNS: dict[str, dict[str, str]] = {
+    SCHEMES: {"detection_delay_s": "0 s: the stand-by takes over at once, as before the column existed"},
+    CONDITIONS: {"hand": "'left': left-hand curves, as before the column existed"},
+}
 SCALE_KEYS = ("quantity", "unit", "source", "correction")
 SCALE_COLUMNS = (Column("rank", "rank", 7), Column("impact", "impact", 16, wrap=True),
                  Column("description", "description", 50, wrap=True),
