@@ -7,22 +7,10 @@ import dataclasses
 
 import pytest
 
-from fmea.model.study import load_study
 from fmea.severity.plan import plan_runs, run_spec
 from simplugins.vehicle.simulator import VehicleSimulator
-from simplugins.vehicle.vehicle_params import RunParams
 
-SHORT = RunParams(tangent_length_m=60.0, settle_m=10.0, fault_position_m=5.0)
-
-
-@pytest.fixture(scope="module")
-def study():
-    return load_study()
-
-
-@pytest.fixture(scope="module")
-def sim():
-    return VehicleSimulator(run_params=SHORT, workers=1)
+from short_vehicle import SHORT, sim, study  # noqa: F401,E402 - the fixtures
 
 
 def _delayed(spec, delay_s: float):

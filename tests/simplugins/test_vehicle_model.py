@@ -10,7 +10,6 @@ import pytest
 
 from fmea.errors import FmeaInputError, SimulationError
 from fmea.severity.plan import run_spec
-from fmea.model.study import load_study
 from fmea.severity.simulator import RunResult, get_simulator
 
 
@@ -19,19 +18,9 @@ from simplugins.vehicle.simulator import VehicleSimulator, _condition  # noqa: E
 from simplugins.vehicle.vehicle import (  # noqa: E402
     FAULT_MAX, FAULT_NONE, FAULT_ZERO, N_STATES, VehicleModel, integrate,
 )
-from simplugins.vehicle.vehicle_params import GRAVITY, RunParams, VehicleParams, servo_params  # noqa: E402
+from simplugins.vehicle.vehicle_params import GRAVITY, VehicleParams, servo_params  # noqa: E402
 
-SHORT = RunParams(tangent_length_m=60.0, settle_m=10.0, fault_position_m=5.0)
-
-
-@pytest.fixture(scope="module")
-def study():
-    return load_study()
-
-
-@pytest.fixture(scope="module")
-def sim():
-    return VehicleSimulator(run_params=SHORT, workers=1)
+from short_vehicle import SHORT, sim, study  # noqa: F401,E402 - the fixtures
 
 
 def test_plugin_protocol(sim):
