@@ -251,6 +251,9 @@ def put_row(ws: Any, r: int, values: Sequence[Any], styles: _Styles, formulas: f
             first = j
         last = j
         if type(value) is str and j not in formulas:
+            if not value:  # an empty text is an empty cell: it keeps its column's style, holds nothing
+                vals[j] = EMPTY
+                continue
             if len(value) > _MAX_CHARS or not value.isprintable():  # long, or a control character maybe
                 value, quote = clean_text(value, ws, r, j + 1, computed=j in computed)
                 vals[j] = value
