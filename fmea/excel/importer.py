@@ -144,7 +144,7 @@ class _Sheet:
             warnings.warn(f"{book}: {title}!{header_row}:{header_row}: no column {name!r} (a workbook written before "
                           f"the toolkit had it): read as {added[name]}", WorkbookReadWarning, stacklevel=2)
         filled = tuple(f for f in filled if f not in absent)
-        required = tuple(f for f in (*required, *(f for f in filled if f not in required)) if f not in absent)
+        required = tuple(f for f in dict.fromkeys((*required, *filled)) if f not in absent)
         for j, text in enumerate(header, start=1):
             if _empty(text):
                 continue
