@@ -137,7 +137,12 @@ class ResultStore:
     def _prepare(self, conn: sqlite3.Connection) -> None:
         """Check the file is ours (or empty), switch on WAL and create the schema."""
         where = str(self.path)
-        self._retry(lambda: conn.execute("PRAGMA journal_mode=WAL").fetchone())
+        # WAL is kept in the file: switch only a new (or foreign) file. Another process opening
+        # or closing the same store at that moment can make SQLite report a disk I/O error for
+        # the shared-memory file; that passes, so it is retried like a lock.
+        mode = self._retry(lambda: conn.execute("PRAGMA journal_mode").fetchone()[0], transient=("disk I/O error",))
+        if str(mode).lower() != "wal":
+            self._retry(lambda: conn.execute("PRAGMA journal_mode=WAL").fetchone(), transient=("disk I/O error",))
         conn.execute("PRAGMA synchronous=NORMAL")  # in WAL: consistent after any crash
         conn.execute("BEGIN IMMEDIATE")
         try:
@@ -164,8 +169,9 @@ class ResultStore:
                 conn.execute("ROLLBACK")
             raise
 
-    def _retry(self, action: Any) -> Any:
-        """Run ``action``; retry while SQLite reports the file locked, up to the busy timeout.
+    def _retry(self, action: Any, transient: tuple[str, ...] = ()) -> Any:
+        """Run ``action``; retry while SQLite reports the file locked (or one of the
+        ``transient`` errors), up to the busy timeout.
 
         The busy handler covers ordinary reads and writes; switching the journal mode can
         report "locked" without waiting, hence this loop. A damaged or read-only file
@@ -176,7 +182,8 @@ class ResultStore:
             try:
                 return action()
             except sqlite3.OperationalError as exc:
-                if "locked" not in str(exc) or time.monotonic() > deadline:
+                passing = "locked" in str(exc) or any(t in str(exc) for t in transient)
+                if not passing or time.monotonic() > deadline:
                     raise self._error(exc) from None
                 time.sleep(0.05)
             except sqlite3.DatabaseError as exc:
