@@ -35,14 +35,22 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
 
 
 def _recalculated(path: Path, tmp: Path) -> Path:
-    profile = tmp / "lo-profile"
-    (profile / "user").mkdir(parents=True)
-    (profile / "user" / "registrymodifications.xcu").write_text(_PROFILE)
-    out = tmp / "lo-out"
-    proc = subprocess.run([SOFFICE, f"-env:UserInstallation={profile.as_uri()}", "--headless", "--norestore",
-                           "--convert-to", "xlsx", "--outdir", str(out), str(path)],
-                          capture_output=True, text=True, timeout=180)
-    result = out / path.name
+    """``path`` recalculated and saved by LibreOffice. A fresh LibreOffice install has been seen
+    to abort once at start-up (signal 6 in its extension-repository sync, before it opens the
+    file; CI log of 2026-12-22); such a crash, and only that, is retried once with a new
+    profile — a conversion that runs and writes a wrong file still fails the test."""
+    for attempt in range(2):
+        profile = tmp / f"lo-profile-{attempt}"
+        (profile / "user").mkdir(parents=True)
+        (profile / "user" / "registrymodifications.xcu").write_text(_PROFILE)
+        out = tmp / f"lo-out-{attempt}"
+        proc = subprocess.run([SOFFICE, f"-env:UserInstallation={profile.as_uri()}", "--headless", "--norestore",
+                               "--convert-to", "xlsx", "--outdir", str(out), str(path)],
+                              capture_output=True, text=True, timeout=180)
+        result = out / path.name
+        crashed_at_start = proc.returncode in (134, -6) and "syncRepositories" in proc.stderr
+        if not (crashed_at_start and attempt == 0):
+            break
     assert proc.returncode == 0 and result.is_file(), proc.stderr
     return result
 
@@ -64,6 +72,7 @@ def _study_with_many_ratings():
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("libreoffice")  # one soffice at a time on the machine (see _recalculated)
 def test_libreoffice_computes_the_toolkits_rpn_and_ap(tmp_path):
     analysis = analyse(_study_with_many_ratings(), "paper")
     book = write_analysis_workbook(analysis, tmp_path / "fmea-workbook.xlsx")
@@ -100,6 +109,7 @@ def test_libreoffice_computes_the_toolkits_rpn_and_ap(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("libreoffice")  # one soffice at a time on the machine (see _recalculated)
 def test_a_workbook_saved_by_libreoffice_reads_back_as_the_same_study(tmp_path):
     """LibreOffice writes shared strings, its own styles and cached values: the import
     reads the same study from its copy, and the fast reader agrees with openpyxl on it."""
