@@ -36,19 +36,21 @@ LINEAR_FACTOR = 2.0
 def big_study(rows: int, folder: Path):
     """The paper study scaled to at least ``rows`` worksheet rows, and its severity table."""
     from fmea.model.study import RowEntry, load_study
-
-    base = load_study()
-    per_condition = len(base.schemes) * len(base.failures)  # at most; the copies below are enough
-    copies = math.ceil(rows / per_condition / len(base.conditions))
-    conditions = {}
-    for k in range(copies):
-        for c in base.conditions.values():
-            cid = f"{c.id}-{k:03d}"
-            conditions[cid] = replace(c, id=cid, label=f"{c.label} (copy {k})")
-    failures = {fid: replace(f, conditions=tuple(conditions)) for fid, f in base.failures.items()}
-    study = replace(base, conditions=conditions, failures=failures)
     from fmea.severity.plan import row_keys
 
+    base = load_study()
+
+    def scaled(copies: int):
+        conditions = {}
+        for k in range(copies):
+            for c in base.conditions.values():
+                cid = f"{c.id}-{k:03d}"
+                conditions[cid] = replace(c, id=cid, label=f"{c.label} (copy {k})")
+        failures = {fid: replace(f, conditions=tuple(conditions)) for fid, f in base.failures.items()}
+        return replace(base, conditions=conditions, failures=failures)
+
+    # rows per copy of the conditions, counted (not every failure case applies to every scheme)
+    study = scaled(math.ceil(rows / len(row_keys(scaled(1)))))
     keys = row_keys(study)
     table = folder / "severity.csv"
     with open(table, "w", newline="") as fh:
