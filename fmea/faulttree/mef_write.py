@@ -186,7 +186,11 @@ class _Writer:
             return ("const", d["state"])
         if (inline and depth < MAX_INLINE_DEPTH and self.candidate(c) and c not in self.formulas
                 and (inline is True or c.startswith(inline))):
-            return self.gate_formula(c, inline, depth + 1, origin=c)
+            f = self.gate_formula(c, inline, depth + 1, origin=c)
+            if f[0] == "op" and f[4] == c:
+                return f
+            # an and/or of one input is written as that input: nested, the gate would vanish
+            # from its parent and be left over as a top event of its own
         return ("ref", d["kind"], c)
 
     def gate_formula(self, gid: str, inline: bool | str, depth: int = 0, origin: str | None = None) -> tuple:

@@ -179,6 +179,21 @@ def test_anonymous_gates_that_would_not_read_back_are_written_as_gates(tmp_path)
     assert sorted(model.tree.gates) == ["g", "g#7"]
 
 
+def test_an_anonymous_gate_of_one_input_stays_a_gate_of_its_parent(tmp_path):
+    """An and of one input is written as that input; nested in its parent, the gate vanished
+    there and was left over as a second top event (found by test_round_trip_property)."""
+    ft = FaultTree("0")
+    ft.add_basic_event("0", 0.1)
+    ft.add_basic_event("1", 0.2)
+    ft.add_gate("#", "and", ["0"])
+    ft.add_gate("00", "and", ["0", "1", "#"])
+    ft.top = "00"
+    model, path = round_trip(tmp_path, ft)
+    assert [t.top for t in model.trees] == ["00"]
+    assert model.tree.children("00") == ["0", "1", "#"]
+    assert probability(model.tree) == pytest.approx(0.1 * 0.2, rel=1e-12)  # hand: 0 and 1 and 0
+
+
 @pytest.mark.parametrize("formula", [
     '<or><and><basic-event name="a"/><or><basic-event name="b"/><basic-event name="c"/></or></and></or>',
     '<and><or><basic-event name="a"/><basic-event name="b"/><basic-event name="c"/></or></and>',
