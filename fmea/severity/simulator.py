@@ -21,6 +21,7 @@ import hashlib
 import json
 import warnings
 from dataclasses import asdict, dataclass, field
+from dataclasses import fields as dataclass_fields
 from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
@@ -77,7 +78,10 @@ class RunSpec:
 
     def to_json(self) -> str:
         """The spec as canonical JSON (sorted keys), the form external programs read."""
-        return json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        # the fields as they are: already plain data (``__post_init__``), and json.dumps only
+        # reads them, so the deep copy of to_dict is not needed (it was most of a key's cost)
+        fields = {f.name: getattr(self, f.name) for f in dataclass_fields(self)}
+        return json.dumps(fields, sort_keys=True, separators=(",", ":"))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "RunSpec":

@@ -39,6 +39,7 @@ The cutoff of each pass is pre-warped so that the *combined* response is
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -64,6 +65,22 @@ def _padlen(x: FloatArray, axis: int, fs: float, f_slowest: float) -> int:
     return int(min(n - 1, np.ceil(4.0 * fs / f_slowest)))
 
 
+def _butter_sos(order: int, corners: float | tuple[float, float], btype: str, fs: float) -> FloatArray:
+    """The Butterworth design ``scipy.signal.butter(..., output="sos")``, designed once per
+    (order, corners, type, rate): a campaign filters every run with the same few filters, and
+    the design cost more than the filtering. A copy of the shared design (scipy's filter
+    wants a writable array)."""
+    return _butter_design(order, corners, btype, fs).copy()
+
+
+@lru_cache(maxsize=32)
+def _butter_design(order: int, corners: float | tuple[float, float], btype: str, fs: float) -> FloatArray:
+    from scipy import signal  # imported here: scipy.signal costs about a second to import
+
+    return signal.butter(order, list(corners) if isinstance(corners, tuple) else corners, btype=btype, fs=fs,
+                         output="sos")
+
+
 def lowpass_zero_phase(x: ArrayLike, fs: float, cutoff: float = 20.0, order: int = 2,
                        axis: int = -1) -> FloatArray:
     """Zero-phase Butterworth low-pass: ``order`` per pass, forwards and backwards, the
@@ -73,7 +90,7 @@ def lowpass_zero_phase(x: ArrayLike, fs: float, cutoff: float = 20.0, order: int
     _check_fs(fs, cutoff, "lowpass.cutoff")
     w = np.tan(np.pi * cutoff / fs) / (np.sqrt(2.0) - 1.0) ** (1.0 / (2 * order))
     f_pass = np.arctan(w) * fs / np.pi
-    sos = signal.butter(order, f_pass, btype="low", fs=fs, output="sos")
+    sos = _butter_sos(int(order), float(f_pass), "low", float(fs))
     xa = np.asarray(x, dtype=float)
     return signal.sosfiltfilt(sos, xa, axis=axis, padlen=_padlen(xa, axis, fs, cutoff))
 
@@ -96,7 +113,7 @@ def bandpass_zero_phase(x: ArrayLike, fs: float, f_low: float, f_high: float, or
     _check_fs(fs, f_high, "bandpass.f_high")
     if not 0 < f_low < f_high:
         raise SimulationError("bandpass.f_low", "expected 0 < f_low < f_high")
-    sos = signal.butter(order, [f_low, f_high], btype="band", fs=fs, output="sos")
+    sos = _butter_sos(int(order), (float(f_low), float(f_high)), "band", float(fs))
     xa = np.asarray(x, dtype=float)
     return signal.sosfiltfilt(sos, xa, axis=axis, padlen=_padlen(xa, axis, fs, f_low))
 
