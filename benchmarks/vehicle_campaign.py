@@ -80,7 +80,13 @@ def bench_single(seconds: float = 30.0) -> None:
           f"-> real-time factor {wall / sim_t:.2f} (wall / simulated), {res.metadata['steps']} steps, {res.metadata['integrator']}")
 
 
-def campaign(workers: int | None = None):
+def _simulator(creep: str, **options) -> VehicleSimulator:
+    """The vehicle simulator with creep law ``creep`` (``she`` or ``fastsim[:GRID]``)."""
+    law, _, grid = creep.partition(":")
+    return VehicleSimulator(creep=law, **({"fastsim_grid": int(grid)} if grid else {}), **options)
+
+
+def campaign(workers: int | None = None, creep: str = "she"):
     """Run the full paper campaign as ``fmea run`` does (in-process batches of 16 through the
     campaign runner, no store; runs the simulator calls equal simulated once); returns (study,
     simulator, results by spec key, wall)."""
@@ -88,7 +94,7 @@ def campaign(workers: int | None = None):
     from fmea.severity.campaign import run_campaign
 
     study = load_study()
-    sim = VehicleSimulator(workers=workers)
+    sim = _simulator(creep, workers=workers)
     specs = plan_runs(study)
     specs += [run_spec(study, "passive", None, c) for c in study.conditions]
     t0 = time.perf_counter()
@@ -268,13 +274,16 @@ def figures(out: Path, study, sim, by_key) -> list[Path]:
     return [p9, p10]
 
 
-def steady() -> None:
-    """Table 4: steady curving on R250 at 72.7 km/h without irregularity, leading wheelset."""
+def steady(creep: str = "she") -> None:
+    """Table 4: steady curving on R250 at 72.7 km/h without irregularity, leading wheelset;
+    ``creep`` the simulator's creep law, ``she`` or ``fastsim[:GRID]``."""
     study = load_study()
-    sim = VehicleSimulator()
+    sim = _simulator(creep)
+    print(f"creep law: {sim.creep}" + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep == "fastsim" else ""))
     specs = [run_spec(study, s, None, "curve", irregularity=False) for s in TABLE4]
     res = sim.run_many(specs)
     base = res[0].metadata["steady_state"]["wear_number_N"][0]
+    within10 = within30 = 0
     print("\nTable 4 (leading wheelset, mean over the circular arc): vehicle | paper")
     print(f"{'scheme':8s} {'AoA mrad':>16s} {'ΣY kN':>16s} {'Y/Q':>14s} {'wear N':>18s} {'wear red.':>18s}")
     for s, r in zip(TABLE4, res):
@@ -283,6 +292,10 @@ def steady() -> None:
         pa = TABLE4[s]
         red = "" if s == "passive" else f"{100 * (1 - w / base):5.1f} % | {100 * (1 - pa[3] / 474.89):5.1f} %"
         print(f"{s:8s} {a:6.2f} | {pa[0]:6.2f} {y:6.2f} | {pa[1]:6.2f} {q:5.2f} | {pa[2]:5.2f} {w:7.1f} | {pa[3]:7.1f} {red:>18s}")
+        for got, ref in zip((a, y, q, w), pa):
+            within10 += abs(got / ref - 1) <= 0.10
+            within30 += abs(got / ref - 1) <= 0.30
+    print(f"{within10} of {4 * len(TABLE4)} values within ±10 %, {within30} within ±30 %")
 
 
 TARGETS_S = {"paper campaign": 8.0, "records 20": 60.0}
@@ -347,6 +360,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--compare-paper", action="store_true", help="print severity matrices vs the paper's")
     ap.add_argument("--steady", action="store_true", help="print the Table 4 steady curving comparison")
+    ap.add_argument("--creep", default="she", help="the creep law of --steady and the campaign, she or fastsim[:GRID] (default she)")
     ap.add_argument("--no-bench", action="store_true", help="skip the 30 s single-run benchmark")
     ap.add_argument("--figures", metavar="DIR", default=None, help="write paper-style Figs. 9 and 10 (PNG) into DIR")
     ap.add_argument("--workers", type=int, default=None, help="processes (default: cores, max 2)")
@@ -367,14 +381,14 @@ def main() -> int:
     if args.records:
         records_campaign(args.records, args.workers)
         return 0
-    study, sim, by_key, _ = campaign(args.workers)
+    study, sim, by_key, _ = campaign(args.workers, args.creep)
     if args.compare_paper:
         compare_paper(study, sim, by_key)
     if args.figures:
         for path in figures(Path(args.figures), study, sim, by_key):
             print(f"wrote {path}")
     if args.steady:
-        steady()
+        steady(args.creep)
     return 0
 
 

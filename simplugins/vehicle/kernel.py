@@ -203,6 +203,64 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
     return N0 * scale, N1 * scale
 
 
+# ---- creep: FASTSIM ---------------------------------------------------------------------------
+@_jit
+def fastsim_forces(xi, eta, phi, a, b, N, mu, G, C11, C22, C23, n):
+    """Longitudinal and lateral creep forces ``(Fx, Fy)`` [N] of one elliptic contact by Kalker's
+    FASTSIM (simplified theory; J.J. Kalker, "A fast algorithm for the simplified theory of rolling
+    contact", Vehicle System Dynamics 11, 1982), with the three flexibilities that give Kalker's
+    linear creep coefficients for small creepage, ``L1 = 8a / (3 G C11)``, ``L2 = 8a / (3 G C22)``,
+    ``L3 = π a √(a/b) / (4 G C23)``, and the parabolic pressure ``p = 2N/(π a b) (1 − x²/a² −
+    y²/b²)``. ``xi``, ``eta`` longitudinal and lateral creepage [-], ``phi`` spin [1/m], ``a``
+    (rolling direction) and ``b`` semi-axes [m], ``N`` normal force [N], ``mu`` friction,
+    ``G`` shear modulus [Pa], ``C11``, ``C22``, ``C23`` Kalker's coefficients; ``n`` strips
+    across and elements along each strip; the traction is marched from the leading edge to each
+    element's centre (the first step half an element, so that the force sums are the midpoint
+    rule: Kalker's marching to the elements' trailing ends overestimates every force by a factor
+    (n + 1)/n, 6 % at n = 16, which is what made the angle of attack converge only as 1/n) and
+    bounded by ``mu p`` there (it saturates where it would exceed it). Signs as the linear
+    theory of :func:`rhs`: ``Fx = −G a b C11 ξ``, ``Fy = −G a b (C22 η + √(ab) C23 φ)`` for
+    small creepage (tested)."""
+    if N <= 0.0 or n < 1:
+        return 0.0, 0.0
+    L1 = 8.0 * a / (3.0 * G * C11)
+    L2 = 8.0 * a / (3.0 * G * C22)
+    L3 = math.pi * a * math.sqrt(a / b) / (4.0 * G * C23)
+    gx = xi / L1
+    gy = eta / L2
+    gs = phi / L3
+    p0 = 2.0 * N / (math.pi * a * b)
+    dy = 2.0 * b / n
+    fx = 0.0
+    fy = 0.0
+    for jy in range(n):
+        y = -b + (jy + 0.5) * dy
+        ay = a * math.sqrt(1.0 - (y / b) ** 2)
+        dx = 2.0 * ay / n
+        px = 0.0
+        py = 0.0
+        sx = 0.0
+        sy = 0.0
+        x_prev = ay
+        for ix in range(n):
+            xm = ay - (ix + 0.5) * dx  # the element's centre: the first step is half an element
+            step = x_prev - xm
+            px -= (gx - gs * y) * step
+            py -= gy * step + gs * 0.5 * (x_prev * x_prev - xm * xm)  # the spin term integrated exactly
+            x_prev = xm
+            bound = mu * p0 * max(0.0, 1.0 - (xm / a) ** 2 - (y / b) ** 2)
+            mag = math.hypot(px, py)
+            if mag > bound:
+                scale = bound / mag
+                px *= scale
+                py *= scale
+            sx += px
+            sy += py
+        fx += sx * dx * dy
+        fy += sy * dx * dy
+    return fx, fy
+
+
 # ---- the right-hand side --------------------------------------------------------------------
 @_jit
 def scratch():
@@ -257,10 +315,13 @@ def scratch():
 
 
 @_jit
-def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, ws):
+def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, ws, fastsim=None):
     """d/dt of ``x`` at ``t`` into ``dx``; with ``want`` the outputs into ``out``. ``step`` is
     the integrator's step index (the steering's precedence delay line reads ``hist``); ``ws``
-    is the scratch arrays of :func:`scratch` (no allocation per call)."""
+    is the scratch arrays of :func:`scratch` (no allocation per call). ``fastsim``: ``None``
+    for the default creep law (Kalker's linear theory saturated after Shen, Hedrick and
+    Elkins), or the grid of :func:`fastsim_forces` — a ``None`` is a type of its own, so the
+    default law is compiled without the FASTSIM branch, as fast as before it existed."""
     (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
      kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
      arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs) = ws
@@ -433,6 +494,11 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
                 Tx[s] *= eps
                 Ty[s] *= eps
                 Mz[s] *= eps
+                if fastsim is not None:  # FASTSIM's forces; the spin moment stays the saturated linear one
+                    Tx[s], fy = fastsim_forces(xix[s], xiy[s], sp[s], a, b, N0[j, s], mu, G, geo[j, s, 7],
+                                               geo[j, s, 8], geo[j, s, 9], fastsim)
+                    vert += side * (fy - Ty[s]) * sind
+                    Ty[s] = fy
             sc_n = max(Q8[j], 0.0) / vert if vert > 0 else 0.0
             sc_n = min(sc_n, 5.0)
             for s in range(2):
@@ -542,19 +608,21 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
 
 
 @_jit
-def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy):
+def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, fastsim=None):
     """:func:`rhs` for every run (first axis of ``x``, ``dx``, ``out``, ``run``, ``box``,
     ``delay``, ``track``, ``hist``)."""
     w = scratch()
     for b in range(x.shape[0]):
         rhs(t, x[b], dx[b], out[b], want, k, run[b], box[b], delay[b], track[b], s0, ds, hist[b], step, lk, lk_y0,
-            lk_dy, w)
+            lk_dy, w, fastsim)
 
 
 @_jit
-def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, track, s0, ds, hist, lk, lk_y0, lk_dy):
+def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, track, s0, ds, hist, lk, lk_y0, lk_dy,
+                  fastsim=None):
     """Classical RK4 from rest for ``n_steps`` steps of ``k.dt``, recording the outputs every
-    ``record_every`` steps into ``rec`` (n_rec, :data:`RECORDED`) and ``t_rec``. Stops at the
+    ``record_every`` steps into ``rec`` (n_rec, :data:`RECORDED`) and ``t_rec``; ``fastsim``
+    as :func:`rhs`. Stops at the
     first recorded sample with a non-finite state or a wheelset beyond ``y_lim`` (off the
     contact table: flange climbing). Returns ``(samples recorded, status, time [s])`` with
     status :data:`OK`, :data:`NON_FINITE` or :data:`OFF_TABLE`."""
@@ -572,7 +640,7 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
         t = step * dt
         hist[step] = x[70]
         want = step % record_every == 0
-        rhs(t, x, k1, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w)
+        rhs(t, x, k1, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         if want:
             for i in range(RECORDED):
                 rec[r, i] = out[i]
@@ -591,13 +659,13 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
             break
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k1[i]
-        rhs(t + dt / 2, xs, k2, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w)
+        rhs(t + dt / 2, xs, k2, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k2[i]
-        rhs(t + dt / 2, xs, k3, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w)
+        rhs(t + dt / 2, xs, k3, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             xs[i] = x[i] + dt * k3[i]
-        rhs(t + dt, xs, k4, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w)
+        rhs(t + dt, xs, k4, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
     return r, OK, n_steps * dt

@@ -60,6 +60,13 @@ SUPPORTED_BACKUPS = ("none", "parallel-spring", "redundant")
 _FAULT_CODES = {"inverse": FAULT_INVERSE, "max_force": FAULT_MAX, "zero_force": FAULT_ZERO}
 _BOXES = [f"w{w}-{side}" for w in range(1, 5) for side in ("left", "right")]
 GRID_DS = 0.05  # track grid step [m]
+#: Creep laws of :class:`VehicleSimulator` (``creep``), and the FASTSIM grid: its default, 16 x 16
+#: elements per contact, gives the small-creepage forces within 0.2 % of Kalker's linear theory
+#: and full sliding within 0.3 % of mu N (tests/simplugins/test_creep.py), and Table 4's steady
+#: curving within 0.01 mrad and 1 % of the 32 x 32 grid (README); the cost grows as the square.
+CREEP_LAWS = ("she", "fastsim")
+DEFAULT_FASTSIM_GRID = 16
+FASTSIM_GRID_RANGE = (4, 200)
 #: Speeds the vehicle runs at [km/h]. Below 30 km/h the creep-damped wheelset modes
 #: (≈ 2 f22 / (m V) ≈ 9000 / V s⁻¹, V in m/s) leave the fixed 2 ms RK4 step's stability
 #: bound (|λ dt| < 2.78 at V < 6.5 m/s = 23 km/h); 30 km/h keeps a factor 1.3. Chosen.
@@ -201,26 +208,38 @@ class VehicleSimulator(Simulator):
     name = "vehicle"
     version = "0.2.0"
     description = ("Bundled vehicle model (numpy, numba-compiled equations of motion): car body, 2 bogies, 4 wheelsets, S1002/60E1 contact, "
-                   "Kalker/SHE creep, reduced HSA/EHA servos, radial steering, ORE B176 track, EN 14363 indicators")
+                   "Kalker/SHE (or FASTSIM) creep, reduced HSA/EHA servos, radial steering, ORE B176 track, EN 14363 indicators")
 
     def __init__(self, params: VehicleParams | None = None, run_params: RunParams | None = None,
-                 workers: int | None = None) -> None:
+                 workers: int | None = None, creep: str = "she", fastsim_grid: int = DEFAULT_FASTSIM_GRID) -> None:
         self.params = params or VehicleParams()
         self.run_params = run_params or RunParams()
+        if creep not in CREEP_LAWS:
+            raise SimulationError("vehicle.creep", f"expected one of {', '.join(CREEP_LAWS)}, got {creep!r}")
+        if isinstance(fastsim_grid, bool) or not isinstance(fastsim_grid, int) or not FASTSIM_GRID_RANGE[0] <= fastsim_grid <= FASTSIM_GRID_RANGE[1]:
+            raise SimulationError("vehicle.fastsim_grid", f"expected an integer {FASTSIM_GRID_RANGE[0]}-{FASTSIM_GRID_RANGE[1]}, "
+                                                          f"got {fastsim_grid!r}")
+        #: the creep law of every contact: "she" (Kalker's linear theory saturated after
+        #: Shen-Hedrick-Elkins, the default) or "fastsim" (Kalker's FASTSIM on a
+        #: ``fastsim_grid`` x ``fastsim_grid`` grid: exact at large spin as the simplified
+        #: theory is, ~20-30x the cost of a run)
+        self.creep = creep
+        self.fastsim_grid = fastsim_grid
         #: processes for :meth:`run_many` (default: the machine's cores, at most 2 batches
         #: per condition); 1 runs everything in this process.
         self.workers = int(workers) if workers else min(2, os.cpu_count() or 1)
         self._pool = None
 
     #: Keys a study's ``[simulators.vehicle]`` table may set (:meth:`from_config`).
-    CONFIG_KEYS = ("workers",)
+    CONFIG_KEYS = ("workers", "creep", "fastsim_grid")
 
     @classmethod
     def from_config(cls, table: Mapping[str, Any], *, location: str, base_dir: Any = None) -> "VehicleSimulator":
         """Build from a study's ``[simulators.vehicle]`` table: ``workers`` (processes for a
-        batch, a positive integer) is the only key; the vehicle's parameters are the
-        plugin's own (they are part of every result's key). Any other key or a wrong type is
-        one :class:`~fmea.errors.StudyError` naming ``location.key``."""
+        batch, a positive integer), ``creep`` ("she" or "fastsim") and ``fastsim_grid`` (its
+        grid, 4-200); the vehicle's parameters are the plugin's own (they are part of every
+        result's key). Any other key or a wrong type is one :class:`~fmea.errors.StudyError`
+        naming ``location.key``."""
         from fmea.model.schema import suggestion
 
         for key in table:
@@ -230,7 +249,15 @@ class VehicleSimulator(Simulator):
         workers = table.get("workers")
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256):
             raise StudyError(f"{location}.workers", f"expected an integer 1-256 (processes), got {workers!r}")
-        return cls(workers=workers)
+        creep = table.get("creep", "she")
+        if creep not in CREEP_LAWS:
+            raise StudyError(f"{location}.creep", f"expected one of {', '.join(repr(c) for c in CREEP_LAWS)}, got {creep!r}")
+        grid = table.get("fastsim_grid", DEFAULT_FASTSIM_GRID)
+        lo, hi = FASTSIM_GRID_RANGE
+        if isinstance(grid, bool) or not isinstance(grid, int) or not lo <= grid <= hi:
+            raise StudyError(f"{location}.fastsim_grid", f"expected an integer {lo}-{hi} (strips and elements per "
+                                                         f"contact), got {grid!r}")
+        return cls(workers=workers, creep=creep, fastsim_grid=grid)
 
     @property
     def fingerprint(self) -> str:
@@ -244,7 +271,9 @@ class VehicleSimulator(Simulator):
         servos = {f"{t}{f}": dataclasses.asdict(fn(f)) for t, fn in (("HSA", hsa_params), ("EHA", eha_params)) for f in (20.0, 40.0)}
         blob = json.dumps({"params": dataclasses.asdict(self.params), "run": dataclasses.asdict(self.run_params),
                            "servos": servos, "explicit_laminar_pressure": EXPLICIT_LAMINAR_PRESSURE,
-                           "explicit_relief_gain": EXPLICIT_RELIEF_GAIN},
+                           "explicit_relief_gain": EXPLICIT_RELIEF_GAIN,
+                           # the default creep law adds nothing: earlier stores stay valid
+                           **({} if self.creep == "she" else {"creep": self.creep, "fastsim_grid": self.fastsim_grid})},
                           sort_keys=True, default=repr)
         return hashlib.sha256(blob.encode()).hexdigest()
 
@@ -374,7 +403,7 @@ class VehicleSimulator(Simulator):
         build the contact table in this process: one right-hand side of ``spec``'s run."""
         cond = _condition(spec)
         cfg, _, _ = self._configure([spec], cond, n_steps=0)
-        integrate(VehicleModel(cfg, self.params, dt=self.run_params.step_for(cond.speed)), 0, 1)
+        integrate(self._model(cfg, self.run_params.step_for(cond.speed)), 0, 1)
 
     def close(self) -> None:
         """Stop the worker processes (a later batch starts new ones)."""
@@ -390,6 +419,11 @@ class VehicleSimulator(Simulator):
         return state
 
     # -- internals -----------------------------------------------------------------------
+    def _model(self, cfg: BatchConfig, dt: float) -> VehicleModel:
+        """The batch model of ``cfg`` at step ``dt`` [s] with this simulator's creep law."""
+        return VehicleModel(cfg, self.params, dt=dt, creep=self.creep,
+                            fastsim_grid=self.fastsim_grid if self.creep == "fastsim" else 0)
+
     def _run_setup(self, spec: RunSpec, cond: _Condition) -> "_RunSetup":
         """What of ``spec`` the integration uses besides its condition and track: stiffnesses,
         actuators, servo, fault modes and window (raises a located :class:`SimulationError`)."""
@@ -495,7 +529,7 @@ class VehicleSimulator(Simulator):
         t0 = time.perf_counter()
         cfg, n_steps, arc = self._configure(specs, cond)
         dt = rp.step_for(cond.speed)
-        model = VehicleModel(cfg, self.params, dt=dt)
+        model = self._model(cfg, dt)
         rec = integrate(model, n_steps, rp.record_every(dt), labels=[s.label for s in specs])
         wall = time.perf_counter() - t0
         out = []
@@ -548,6 +582,8 @@ class VehicleSimulator(Simulator):
                 raise SimulationError(spec.label, f"indicator {k} is not finite")
         meta: dict[str, Any] = {
             "simulator": self.name, "version": self.version, "integrator": f"RK4, fixed step {dt * 1e3:g} ms, batched",
+            "creep_law": ("Kalker linear, Shen-Hedrick-Elkins saturation" if self.creep == "she" else
+                          f"Kalker FASTSIM, {self.fastsim_grid} x {self.fastsim_grid} elements per contact"),
             "steps": n_steps, "simulated_time_s": float(rec.t[-1]), "distance_m": float(s[-1]),
             "wall_time_s_share": wall, "speed_m_per_s": cond.speed,
             "max_actuator_force_kN": (np.abs(rec.act_force[b]).max(axis=0) / 1e3).tolist(),

@@ -24,7 +24,7 @@ import numpy as np
 
 from fmea.severity.simulator import RunSpec
 
-from .vehicle import FILT, N_STATES, VehicleModel, YW
+from .vehicle import FILT, N_STATES, YW
 from .vehicle_params import RunParams
 
 OSCILLATORY_MIN = 2.0 * np.pi * 0.5  # rad/s
@@ -56,7 +56,7 @@ def jacobian(simulator, spec: RunSpec, speed_kmh: float, amplitude: float = 0.00
     n = N_STATES
     specs = [s] * (2 * n + 1)
     cfg, _, _ = simulator._configure(specs, _condition(s), n_steps=0)  # a linearisation: nothing is integrated
-    model = VehicleModel(cfg, simulator.params, dt=simulator.run_params.step_for(cfg.speed[0]))
+    model = simulator._model(cfg, simulator.run_params.step_for(cfg.speed[0]))
     model.delay_steps[:] = 0
     h = np.full(n, 1e-7)
     h[YW] = amplitude

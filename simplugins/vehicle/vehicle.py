@@ -274,6 +274,10 @@ class VehicleModel:
     p: VehicleParams = field(default_factory=VehicleParams)
     ctrl: ControlParams = field(default_factory=ControlParams)
     dt: float = RunParams().dt
+    #: the creep law: "she" (Kalker linear, Shen-Hedrick-Elkins saturation) or "fastsim"
+    #: (Kalker's FASTSIM on a ``fastsim_grid`` x ``fastsim_grid`` grid per contact)
+    creep: str = "she"
+    fastsim_grid: int = 0
 
     def __post_init__(self) -> None:
         p, cfg = self.p, self.cfg
@@ -294,6 +298,8 @@ class VehicleModel:
         self.diverged = np.zeros(B, dtype=bool)
         self.diverged_reason = [""] * B
         self.k = kernel.pack_params(p, self.ctrl, self.lk.r0, self.lk.b0, STEEL.G, GRAVITY, self.dt, cfg.k_bushing)
+        #: the kernel's ``fastsim`` argument: None for the default law (compiled without FASTSIM)
+        self.fastsim = None if self.creep == "she" else int(self.fastsim_grid)
         self.run = np.ascontiguousarray(np.column_stack(
             [V, cfg.s_start, cfg.fault_from, cfg.fault_until, cfg.tangent_sign, cfg.k_link]), dtype=float)
         sv = cfg.servo
@@ -315,7 +321,7 @@ class VehicleModel:
         out = np.zeros((B, kernel.OUT_SIZE))
         kernel.rhs_batch(float(t), x, dx, out, bool(want), self.k, self.run, self.box, self.delay_steps, self.track,
                          self.cfg.track.s0, self.cfg.track.ds, self.hist, int(self.step_index), self.lk_rows,
-                         self.lk.y0, self.lk.dy)
+                         self.lk.y0, self.lk.dy, self.fastsim)
         if not want:
             return dx, None
         res: dict = {name: out[:, a:b] for name, (a, b) in kernel.OUT_SLICES.items() if b <= kernel.RECORDED}
@@ -374,7 +380,8 @@ def integrate(model: VehicleModel, n_steps: int, record_every: int = 2,
     for b in range(B):
         r, status, t = kernel.integrate_run(n_steps, record_every, y_lim, rec[b], t_rec, model.k, model.run[b],
                                             model.box[b], model.delay_steps[b], model.track[b], cfg.track.s0,
-                                            cfg.track.ds, model.hist[b], model.lk_rows, model.lk.y0, model.lk.dy)
+                                            cfg.track.ds, model.hist[b], model.lk_rows, model.lk.y0, model.lk.dy,
+                                            model.fastsim)
         if status != kernel.OK:
             why = ("non-finite state" if status == kernel.NON_FINITE else
                    "a wheelset left the contact table (|y| > 11.8 mm: flange climbing or divergence)")

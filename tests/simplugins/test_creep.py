@@ -231,3 +231,61 @@ def test_polach_saturates_at_mu_N_and_softens_spin() -> None:
     assert 0 < -float(ps.Fy) < -float(she.Fy) <= 0.4 * N
     z = K.polach_forces(0.0, a, b, 0.01, 0.01, 1.0)
     assert (float(z.Fx), float(z.Fy), float(z.Mz)) == (0.0, 0.0, 0.0)
+
+
+# ---- FASTSIM (kernel.fastsim_forces) ---------------------------------------------------------
+#: The A1 leading wheelset's outer flange-root contact in steady curving (normal force,
+#: semi-axes, Kalker's coefficients of that ellipse, creepages): a large-spin, elongated case.
+_FLANGE_ROOT = dict(a=7.83e-3, b=1.20e-3, N=51.7e3, mu=0.4, G=8.0e10, C11=9.81, C22=10.71, C23=10.73)
+
+
+def _fastsim(xi: float, eta: float, phi: float, n: int = 16, **over) -> tuple[float, float]:
+    from simplugins.vehicle.kernel import fastsim_forces
+
+    c = {**_FLANGE_ROOT, **over}
+    return fastsim_forces(xi, eta, phi, c["a"], c["b"], c["N"], c["mu"], c["G"], c["C11"], c["C22"], c["C23"], n)
+
+
+@pytest.mark.parametrize("n", [8, 16, 32])
+def test_fastsim_small_creepage_is_kalkers_linear_theory(n: int) -> None:
+    # hand: Fx = -G a b C11 ξ, Fy = -G a b (C22 η + √(ab) C23 φ) (Kalker's linear theory, the
+    # flexibilities L1..L3 are chosen to give it); the midpoint rule leaves an O(1/n²) error
+    c = _FLANGE_ROOT
+    gab = c["G"] * c["a"] * c["b"]
+    xi, eta, phi = 1e-7, 2e-7, 1e-5
+    fx, fy = _fastsim(xi, eta, phi, n)
+    assert fx == pytest.approx(-gab * c["C11"] * xi, rel=0.6 / n**2)
+    assert fy == pytest.approx(-gab * (c["C22"] * eta + np.sqrt(c["a"] * c["b"]) * c["C23"] * phi), rel=0.6 / n**2)
+
+
+def test_fastsim_full_sliding_carries_mu_n_against_the_slip() -> None:
+    mu_n = _FLANGE_ROOT["mu"] * _FLANGE_ROOT["N"]
+    fx, fy = _fastsim(0.5, 0.0, 0.0)
+    assert fx == pytest.approx(-mu_n, rel=3e-3) and fy == pytest.approx(0.0, abs=1e-6 * mu_n)
+    fx, fy = _fastsim(0.0, -0.5, 0.0)
+    assert fy == pytest.approx(mu_n, rel=3e-3) and fx == pytest.approx(0.0, abs=1e-6 * mu_n)
+    # combined creepage: the resultant is bounded by mu N everywhere
+    for xi, eta, phi in [(3e-3, 2e-3, 0.5), (-2e-3, 1e-3, 2.0), (1e-2, -1e-2, -5.0)]:
+        assert np.hypot(*_fastsim(xi, eta, phi)) <= mu_n * 1.003
+
+
+def test_fastsim_saturates_large_spin_differently_from_she() -> None:
+    # the flange-root contact of the fully steered leading wheelset (ξ = -2.18e-3, spin 0.748 1/m):
+    # FASTSIM's lateral force is ~25 % above the saturated linear theory's (what moves Table 4's
+    # angle of attack, README), and the 16 x 16 grid is within 1.5 % of the 64 x 64 one (where the
+    # contact slides, the grid converges as 1/n: 16, 32, 64 give -15.56, -15.45, -15.39 kN)
+    xi, eta, phi = -2.18e-3, -5.29e-5, 0.748
+    c = _FLANGE_ROOT
+    gab = c["G"] * c["a"] * c["b"]
+    tx, ty = -gab * c["C11"] * xi, -gab * (c["C22"] * eta + np.sqrt(c["a"] * c["b"]) * c["C23"] * phi)
+    u = np.hypot(tx, ty) / (c["mu"] * c["N"])
+    eps = 1 - u / 3 + u * u / 27  # Shen-Hedrick-Elkins, u < 3
+    fx16, fy16 = _fastsim(xi, eta, phi, 16)
+    fx64, fy64 = _fastsim(xi, eta, phi, 64)
+    assert fy16 == pytest.approx(fy64, rel=0.015) and fx16 == pytest.approx(fx64, rel=0.015)
+    assert fy64 / (ty * eps) > 1.2
+    assert np.sign(fx64) == np.sign(tx) and np.sign(fy64) == np.sign(ty)
+
+
+def test_fastsim_of_no_load_is_no_force() -> None:
+    assert _fastsim(1e-3, 1e-3, 1.0, N=0.0) == (0.0, 0.0)

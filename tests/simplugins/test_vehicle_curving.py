@@ -27,16 +27,26 @@ TABLE4 = {
 PASSIVE_TABLE4 = TABLE4["passive"]
 SCHEMES = list(TABLE4)
 #: What the model reaches against the 40 Table 4 values (README "The bundled vehicle
-#: simulator"); the issue's target is all 40 within ±30 % and 20 within ±10 %.
+#: simulator") with the default creep law and with FASTSIM; the issue's target is all 40
+#: within ±30 % and 20 within ±10 %.
 REACHED_WITHIN_10, REACHED_WITHIN_30 = 12, 29
+FASTSIM_REACHED_WITHIN_10, FASTSIM_REACHED_WITHIN_30 = 15, 35
+
+
+def _steady(sim: VehicleSimulator) -> dict:
+    study = load_study()
+    res = sim.run_many([run_spec(study, s, None, "curve", irregularity=False) for s in SCHEMES])
+    return {s: r.metadata["steady_state"] for s, r in zip(SCHEMES, res)}
 
 
 @pytest.fixture(scope="module")
 def steady():
-    study = load_study()
-    sim = VehicleSimulator()
-    res = sim.run_many([run_spec(study, s, None, "curve", irregularity=False) for s in SCHEMES])
-    return {s: r.metadata["steady_state"] for s, r in zip(SCHEMES, res)}
+    return _steady(VehicleSimulator())
+
+
+@pytest.fixture(scope="module")
+def steady_fastsim():
+    return _steady(VehicleSimulator(creep="fastsim"))
 
 
 def _lead(st):
@@ -47,17 +57,35 @@ def _table4_errors(steady) -> dict[tuple[str, int], float]:
     return {(s, i): got / want - 1.0 for s in SCHEMES for i, (got, want) in enumerate(zip(_lead(steady[s]), TABLE4[s]))}
 
 
+def _print_table4(steady, err, title: str) -> tuple[int, int]:
+    print(f"\nTable 4, leading wheelset, {title} (vehicle / paper, deviation): AoA mrad | ΣY kN | Y/Q | wear N")
+    for s in SCHEMES:
+        cells = [f"{g:7.3f} / {w:<6} {100 * err[(s, i)]:+4.0f} %" for i, (g, w) in enumerate(zip(_lead(steady[s]), TABLE4[s]))]
+        print(f"  {s:8s}" + " | ".join(cells))
+    n10 = sum(abs(e) <= 0.10 for e in err.values())
+    n30 = sum(abs(e) <= 0.30 for e in err.values())
+    print(f"  within ±10 %: {n10}/40, within ±30 %: {n30}/40")
+    return n10, n30
+
+
+@pytest.mark.slow
+def test_table4_comparison_with_fastsim(steady_fastsim, steady, capsys):
+    err = _table4_errors(steady_fastsim)
+    with capsys.disabled():
+        n10, n30 = _print_table4(steady_fastsim, err, "FASTSIM creep (16 x 16)")
+    assert all(abs(err[("passive", i)]) <= 0.30 for i in range(4))
+    assert n10 >= FASTSIM_REACHED_WITHIN_10 and n30 >= FASTSIM_REACHED_WITHIN_30
+    # large spin at the flange root: FASTSIM leaves the fully steered leading wheelset an angle of
+    # attack several times the saturated linear theory's (README)
+    for s in ("A1", "B1", "C1"):
+        assert abs(steady_fastsim[s]["attack_angle_mrad"][0]) > 4 * abs(steady[s]["attack_angle_mrad"][0])
+
+
 @pytest.mark.slow
 def test_table4_comparison(steady, capsys):
     err = _table4_errors(steady)
     with capsys.disabled():
-        print("\nTable 4, leading wheelset (vehicle / paper, deviation): AoA mrad | ΣY kN | Y/Q | wear N")
-        for s in SCHEMES:
-            cells = [f"{g:7.3f} / {w:<6} {100 * err[(s, i)]:+4.0f} %" for i, (g, w) in enumerate(zip(_lead(steady[s]), TABLE4[s]))]
-            print(f"  {s:8s}" + " | ".join(cells))
-        n10 = sum(abs(e) <= 0.10 for e in err.values())
-        n30 = sum(abs(e) <= 0.30 for e in err.values())
-        print(f"  within ±10 %: {n10}/40, within ±30 %: {n30}/40")
+        n10, n30 = _print_table4(steady, err, "default creep law")
     # the passive vehicle (no steering law, no actuator) within ±30 % on all four values
     assert all(abs(err[("passive", i)]) <= 0.30 for i in range(4))
     assert n10 >= REACHED_WITHIN_10 and n30 >= REACHED_WITHIN_30
@@ -70,9 +98,19 @@ def test_table4_comparison(steady, capsys):
                    "needed (angle of attack ~0.05 mrad, paper 0.35-0.40); the parallel-spring schemes' "
                    "inner wheel carries Kalker's lateral creep force against the outer one (leading ΣY "
                    "~7.4 kN, paper 11.5-12.0, whose own Y/Q and ΣY imply a lateral creep slope a third of "
-                   "Kalker's); see README")
+                   "Kalker's); see README (FASTSIM creep moves the angle: test_table4_target_with_fastsim)")
 def test_table4_target(steady):
     err = _table4_errors(steady)
+    assert all(abs(e) <= 0.30 for e in err.values())
+    assert sum(abs(e) <= 0.10 for e in err.values()) >= 20
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="not reached with FASTSIM either (35 of 40 within ±30 %, 15 within "
+                   "±10 %): the parallel-spring schemes' leading ΣY stays ~7.5 kN (paper 11.5-12.0) and B1/B3's "
+                   "angle of attack is 0.27 mrad (paper 0.40); see README")
+def test_table4_target_with_fastsim(steady_fastsim):
+    err = _table4_errors(steady_fastsim)
     assert all(abs(e) <= 0.30 for e in err.values())
     assert sum(abs(e) <= 0.10 for e in err.values()) >= 20
 

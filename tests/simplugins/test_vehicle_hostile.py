@@ -36,11 +36,15 @@ def _set_condition(study, key: str, value: str) -> None:
 
 
 @pytest.mark.parametrize("line, field, expected", [
-    ("run_params = 3", "simulators.vehicle.run_params", "unknown key (expected one of workers)"),
+    ("run_params = 3", "simulators.vehicle.run_params", "unknown key (expected one of workers, creep, fastsim_grid)"),
     ("worker = 2", "simulators.vehicle.worker", "did you mean 'workers'?"),
     ('workers = "2"', "simulators.vehicle.workers", "expected an integer 1-256"),
     ("workers = 0", "simulators.vehicle.workers", "expected an integer 1-256"),
     ("workers = true", "simulators.vehicle.workers", "expected an integer 1-256"),
+    ('creep = "polach"', "simulators.vehicle.creep", "expected one of 'she', 'fastsim', got 'polach'"),
+    ("creep = 1", "simulators.vehicle.creep", "expected one of 'she', 'fastsim', got 1"),
+    ('creep = "fastsim"\nfastsim_grid = 1000', "simulators.vehicle.fastsim_grid", "expected an integer 4-200"),
+    ("fastsim_grid = 16.5", "simulators.vehicle.fastsim_grid", "expected an integer 4-200"),
 ])
 def test_a_bad_simulator_table_is_one_located_line(study_copy, tmp_path, line, field, expected):
     _set_table(study_copy, line)
@@ -52,11 +56,24 @@ def test_a_bad_simulator_table_is_one_located_line(study_copy, tmp_path, line, f
     assert not (tmp_path / "s.sqlite").exists()  # nothing was simulated
 
 
-def test_from_config_accepts_workers_only():
+def test_from_config_accepts_workers_and_the_creep_law_only():
     assert VehicleSimulator.from_config({"workers": 1}, location="t").workers == 1
     with pytest.raises(StudyError) as err:
         VehicleSimulator.from_config({"dt": 0.001}, location="study.toml: simulators.vehicle")
     assert err.value.location == "study.toml: simulators.vehicle.dt"
+    sim = VehicleSimulator.from_config({"creep": "fastsim", "fastsim_grid": 12}, location="t")
+    assert (sim.creep, sim.fastsim_grid) == ("fastsim", 12)
+    assert VehicleSimulator.from_config({}, location="t").creep == "she"
+
+
+def test_the_creep_law_is_part_of_the_results_key_and_the_default_keeps_earlier_stores():
+    default = VehicleSimulator()
+    assert VehicleSimulator(creep="she", fastsim_grid=32).fingerprint == default.fingerprint
+    fastsim = VehicleSimulator(creep="fastsim")
+    assert fastsim.fingerprint != default.fingerprint
+    assert VehicleSimulator(creep="fastsim", fastsim_grid=32).fingerprint != fastsim.fingerprint
+    with pytest.raises(SimulationError):
+        VehicleSimulator(creep="polach")
 
 
 @pytest.mark.parametrize("key, value, expected", [
