@@ -233,10 +233,13 @@ def fastsim_forces(xi, eta, phi, a, b, N, mu, G, C11, C22, C23, n):
     dy = 2.0 * b / n
     fx = 0.0
     fy = 0.0
+    mu_p0 = mu * p0
     for jy in range(n):
         y = -b + (jy + 0.5) * dy
-        ay = a * math.sqrt(1.0 - (y / b) ** 2)
+        ry = 1.0 - (y / b) ** 2
+        ay = a * math.sqrt(ry)
         dx = 2.0 * ay / n
+        ux = (gx - gs * y) * dx  # the longitudinal slip increment of a whole element
         px = 0.0
         py = 0.0
         sx = 0.0
@@ -244,14 +247,15 @@ def fastsim_forces(xi, eta, phi, a, b, N, mu, G, C11, C22, C23, n):
         x_prev = ay
         for ix in range(n):
             xm = ay - (ix + 0.5) * dx  # the element's centre: the first step is half an element
-            step = x_prev - xm
-            px -= (gx - gs * y) * step
-            py -= gy * step + gs * 0.5 * (x_prev * x_prev - xm * xm)  # the spin term integrated exactly
+            px -= ux if ix > 0 else 0.5 * ux
+            py -= gy * (x_prev - xm) + gs * 0.5 * (x_prev * x_prev - xm * xm)  # the spin term integrated exactly
             x_prev = xm
-            bound = mu * p0 * max(0.0, 1.0 - (xm / a) ** 2 - (y / b) ** 2)
-            mag = math.hypot(px, py)
-            if mag > bound:
-                scale = bound / mag
+            bound = mu_p0 * (ry - (xm / a) ** 2)
+            if bound < 0.0:
+                bound = 0.0
+            mag2 = px * px + py * py
+            if mag2 > bound * bound:  # saturated: the traction is bounded by mu p
+                scale = bound / math.sqrt(mag2)
                 px *= scale
                 py *= scale
             sx += px
