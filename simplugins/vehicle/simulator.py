@@ -260,6 +260,12 @@ class VehicleSimulator(Simulator):
         return cls(workers=workers, creep=creep, fastsim_grid=grid)
 
     @property
+    def source_label(self) -> str:
+        """How outputs name this source; a creep law other than the default is named."""
+        base = f"simulator {self.name} {self.version}"
+        return base if self.creep == "she" else f"{base} (FASTSIM creep, {self.fastsim_grid} x {self.fastsim_grid})"
+
+    @property
     def fingerprint(self) -> str:
         """What besides name and version determines the results: every vehicle and run
         parameter (a results store keys runs on it, so changing a parameter reruns)."""

@@ -74,6 +74,9 @@ def test_the_creep_law_is_part_of_the_results_key_and_the_default_keeps_earlier_
     assert VehicleSimulator(creep="fastsim", fastsim_grid=32).fingerprint != fastsim.fingerprint
     with pytest.raises(SimulationError):
         VehicleSimulator(creep="polach")
+    # outputs name the creep law when it is not the default
+    assert default.source_label == f"simulator vehicle {default.version}"
+    assert fastsim.source_label == f"simulator vehicle {default.version} (FASTSIM creep, 16 x 16)"
 
 
 @pytest.mark.parametrize("key, value, expected", [
