@@ -307,6 +307,27 @@ def test_collision_refused_with_location():
     assert err.value.location == "study.toml: trees.x.events.pump_a"
 
 
+def test_collisions_count_what_is_written_unreached_ccf_members_included():
+    # the group ':' and its member ';' are both written (a group is defined with every member,
+    # even one the top does not reach) and both map to '_': refused
+    ft = FaultTree("0")
+    ft.add_basic_event("a", 0.1)
+    ft.add_basic_event(";", 0.1)
+    ft.add_gate("top", "or", ["a"])
+    ft.add_ccf_group(":", ["a", ";"], "beta-factor", [0.1], probability=0.1)
+    ft.top = "top"
+    with pytest.raises(FaultTreeError, match="'_' of event ':' is also the MEF name of ';'"):
+        mef_write.mef_text(ft)
+    # a group none of whose members the top reaches is not written: no clash with ';'
+    ft = FaultTree("0")
+    for e in ("a", "c", ";"):
+        ft.add_basic_event(e, 0.1)
+    ft.add_gate("top", "or", [";"])
+    ft.add_ccf_group(":", ["a", "c"], "beta-factor", [0.1], probability=0.1)
+    ft.top = "top"
+    assert "define-CCF-group" not in mef_write.mef_text(ft)
+
+
 def test_two_trees_of_one_name_refused():
     with pytest.raises(FaultTreeError, match="two fault trees"):
         mef_write.mef_text([small("or", 2), small("or", 2)])
@@ -442,13 +463,25 @@ def renamed_trees(draw):
     return out
 
 
+def written_ids(ft):
+    """The ids the writer names: what the top reaches, and each CCF group with a reached
+    member together with all its members (a group is defined with every member, reached or
+    not; a group with no reached member is not written)."""
+    reach = ft.reachable()
+    ids = set(reach)
+    for gid, grp in ft.ccf_groups.items():
+        if any(m in reach for m in grp.members):
+            ids |= {gid, *grp.members}
+    return ids
+
+
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                  HealthCheck.function_scoped_fixture])
 @given(renamed_trees())
 def test_round_trip_property(tmp_path, ft):
     if ft.kind(ft.top) != "gate":
         return
-    clash = len({mef_name(n) for n in [*ft.reachable(), *ft.ccf_groups]}) < len({*ft.reachable(), *ft.ccf_groups})
+    clash = len({mef_name(n) for n in written_ids(ft)}) < len(written_ids(ft))
     if clash:
         with pytest.raises(FaultTreeError, match="also the MEF name"):
             mef_write.mef_text(ft)
