@@ -226,6 +226,10 @@ class _Writer:
     def plan_roots(self, todo: list[str]) -> None:
         while todo:
             root = todo.pop(0)
+            if root in self.inlined:
+                # nested into a root planned before it in this round (an anonymous gate of an
+                # anonymous gate, e.g. G#1#1): it has no name and no definition of its own
+                continue
             formula = self.gate_formula(root, inline=True)
             if not self.reads_back(root, formula):  # nest only the root's own anonymous gates (root#n)
                 formula = self.gate_formula(root, inline=f"{root}#")

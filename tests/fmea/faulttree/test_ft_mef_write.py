@@ -194,6 +194,28 @@ def test_an_anonymous_gate_of_one_input_stays_a_gate_of_its_parent(tmp_path):
     assert probability(model.tree) == pytest.approx(0.1 * 0.2, rel=1e-12)  # hand: 0 and 1 and 0
 
 
+def test_an_anonymous_gate_of_an_anonymous_gate_written_as_a_gate(tmp_path):
+    """'##1' (the first nested formula of gate '#') is nested into '#', which does not read
+    back nested into P (it is not 'P#1') and is a gate of its own; '##1' was then also planned
+    as a gate of its own, unnamed, and the writer failed on it (found by
+    test_round_trip_property, writing a tree read back from MEF)."""
+    ft = FaultTree("t")
+    for e, p in zip("abcd", (0.1, 0.2, 0.3, 0.4)):
+        ft.add_basic_event(e, p)
+    ft.add_gate("##1", "and", ["c", "d"])
+    ft.add_gate("#", "or", ["##1", "b"])
+    ft.add_gate("P", "and", ["#", "a"])
+    ft.top = "P"
+    model, path = round_trip(tmp_path, ft)
+    assert path.read_text().count("<define-gate") == 2  # P and '#', with '##1' nested in it
+    back = model.tree
+    assert (back.top, back.children("P"), back.children("#"), back.children("##1")) == \
+           ("P", ["#", "a"], ["##1", "b"], ["c", "d"])
+    # hand: a and (b or (c and d)) = 0.1 * (1 - 0.8 * (1 - 0.3 * 0.4)) = 0.1 * 0.296
+    assert probability(back) == pytest.approx(0.0296, rel=1e-12)
+    assert write_mef(back, tmp_path / "again.xml").read_text() == path.read_text()
+
+
 @pytest.mark.parametrize("formula", [
     '<or><and><basic-event name="a"/><or><basic-event name="b"/><basic-event name="c"/></or></and></or>',
     '<and><or><basic-event name="a"/><basic-event name="b"/><basic-event name="c"/></or></and>',
