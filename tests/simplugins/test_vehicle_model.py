@@ -210,6 +210,7 @@ def test_vehicle_lateral_creep_force_is_kalker_on_hertz(study):
     assert dFy == pytest.approx(expected, rel=0.01)
 
 
+@pytest.mark.slow  # its first run compiles the kernel a second time, with FASTSIM (~15 s from scratch)
 def test_fastsim_creep_on_tangent_track_is_close_to_the_default_law(study):
     # On tangent track the contacts sit on the tread with small spin, where FASTSIM gives
     # Kalker's linear theory (test_creep): Y/Q, ΣY and the angle of attack of a hard-over run
