@@ -204,6 +204,10 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
 
 
 # ---- creep: FASTSIM ---------------------------------------------------------------------------
+#: The discretisation of :func:`fastsim_forces`, part of a FASTSIM result's key: change it with
+#: the scheme, so that a results store does not hand back forces of the earlier one.
+FASTSIM_SCHEME = "element centres, midpoint sums, 1"
+
 @_jit
 def fastsim_forces(xi, eta, phi, a, b, N, mu, G, C11, C22, C23, n):
     """Longitudinal and lateral creep forces ``(Fx, Fy)`` [N] of one elliptic contact by Kalker's

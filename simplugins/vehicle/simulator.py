@@ -221,8 +221,8 @@ class VehicleSimulator(Simulator):
                                                           f"got {fastsim_grid!r}")
         #: the creep law of every contact: "she" (Kalker's linear theory saturated after
         #: Shen-Hedrick-Elkins, the default) or "fastsim" (Kalker's FASTSIM on a
-        #: ``fastsim_grid`` x ``fastsim_grid`` grid: exact at large spin as the simplified
-        #: theory is, ~20-30x the cost of a run)
+        #: ``fastsim_grid`` x ``fastsim_grid`` grid: the simplified theory, which treats large
+        #: spin and combined creepage element by element; about 10x the cost of a run at 16)
         self.creep = creep
         self.fastsim_grid = fastsim_grid
         #: processes for :meth:`run_many` (default: the machine's cores, at most 2 batches
@@ -272,6 +272,7 @@ class VehicleSimulator(Simulator):
         import hashlib
         import json
 
+        from . import kernel
         from .actuator_params import EXPLICIT_LAMINAR_PRESSURE, EXPLICIT_RELIEF_GAIN, eha_params, hsa_params
 
         servos = {f"{t}{f}": dataclasses.asdict(fn(f)) for t, fn in (("HSA", hsa_params), ("EHA", eha_params)) for f in (20.0, 40.0)}
@@ -279,7 +280,8 @@ class VehicleSimulator(Simulator):
                            "servos": servos, "explicit_laminar_pressure": EXPLICIT_LAMINAR_PRESSURE,
                            "explicit_relief_gain": EXPLICIT_RELIEF_GAIN,
                            # the default creep law adds nothing: earlier stores stay valid
-                           **({} if self.creep == "she" else {"creep": self.creep, "fastsim_grid": self.fastsim_grid})},
+                           **({} if self.creep == "she" else {"creep": self.creep, "fastsim_grid": self.fastsim_grid,
+                                                               "fastsim_scheme": kernel.FASTSIM_SCHEME})},
                           sort_keys=True, default=repr)
         return hashlib.sha256(blob.encode()).hexdigest()
 
