@@ -57,6 +57,13 @@ def _table4_errors(steady) -> dict[tuple[str, int], float]:
     return {(s, i): got / want - 1.0 for s in SCHEMES for i, (got, want) in enumerate(zip(_lead(steady[s]), TABLE4[s]))}
 
 
+def _assert_table4_target(steady) -> None:
+    """The issue's target: all 40 values within ±30 %, at least 20 within ±10 %."""
+    err = _table4_errors(steady)
+    assert all(abs(e) <= 0.30 for e in err.values())
+    assert sum(abs(e) <= 0.10 for e in err.values()) >= 20
+
+
 def _print_table4(steady, err, title: str) -> tuple[int, int]:
     print(f"\nTable 4, leading wheelset, {title} (vehicle / paper, deviation): AoA mrad | ΣY kN | Y/Q | wear N")
     for s in SCHEMES:
@@ -100,9 +107,7 @@ def test_table4_comparison(steady, capsys):
                    "~7.4 kN, paper 11.5-12.0, whose own Y/Q and ΣY imply a lateral creep slope a third of "
                    "Kalker's); see README (FASTSIM creep moves the angle: test_table4_target_with_fastsim)")
 def test_table4_target(steady):
-    err = _table4_errors(steady)
-    assert all(abs(e) <= 0.30 for e in err.values())
-    assert sum(abs(e) <= 0.10 for e in err.values()) >= 20
+    _assert_table4_target(steady)
 
 
 @pytest.mark.slow
@@ -110,9 +115,7 @@ def test_table4_target(steady):
                    "±10 %): the parallel-spring schemes' leading ΣY stays ~7.5 kN (paper 11.5-12.0) and B1/B3's "
                    "angle of attack is 0.27 mrad (paper 0.40); see README")
 def test_table4_target_with_fastsim(steady_fastsim):
-    err = _table4_errors(steady_fastsim)
-    assert all(abs(e) <= 0.30 for e in err.values())
-    assert sum(abs(e) <= 0.10 for e in err.values()) >= 20
+    _assert_table4_target(steady_fastsim)
 
 
 @pytest.mark.slow
