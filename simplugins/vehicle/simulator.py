@@ -109,6 +109,16 @@ class _RunSetup:
                 self.tangent_sign)
 
 
+def _creep_problem(creep: Any, grid: Any) -> tuple[str, str] | None:
+    """``(field, message)`` for a creep law or FASTSIM grid the simulator does not take."""
+    if creep not in CREEP_LAWS:
+        return "creep", f"expected one of {', '.join(repr(c) for c in CREEP_LAWS)}, got {creep!r}"
+    lo, hi = FASTSIM_GRID_RANGE
+    if isinstance(grid, bool) or not isinstance(grid, int) or not lo <= grid <= hi:
+        return "fastsim_grid", f"expected an integer {lo}-{hi} (strips and elements per contact), got {grid!r}"
+    return None
+
+
 def _number(spec: RunSpec, key: str, default: float | None = None) -> float:
     value = spec.condition_data.get(key, default)
     if value is None and default is None:
@@ -214,11 +224,9 @@ class VehicleSimulator(Simulator):
                  workers: int | None = None, creep: str = "she", fastsim_grid: int = DEFAULT_FASTSIM_GRID) -> None:
         self.params = params or VehicleParams()
         self.run_params = run_params or RunParams()
-        if creep not in CREEP_LAWS:
-            raise SimulationError("vehicle.creep", f"expected one of {', '.join(CREEP_LAWS)}, got {creep!r}")
-        if isinstance(fastsim_grid, bool) or not isinstance(fastsim_grid, int) or not FASTSIM_GRID_RANGE[0] <= fastsim_grid <= FASTSIM_GRID_RANGE[1]:
-            raise SimulationError("vehicle.fastsim_grid", f"expected an integer {FASTSIM_GRID_RANGE[0]}-{FASTSIM_GRID_RANGE[1]}, "
-                                                          f"got {fastsim_grid!r}")
+        problem = _creep_problem(creep, fastsim_grid)
+        if problem:
+            raise SimulationError(f"vehicle.{problem[0]}", problem[1])
         #: the creep law of every contact: "she" (Kalker's linear theory saturated after
         #: Shen-Hedrick-Elkins, the default) or "fastsim" (Kalker's FASTSIM on a
         #: ``fastsim_grid`` x ``fastsim_grid`` grid: the simplified theory, which treats large
@@ -250,13 +258,10 @@ class VehicleSimulator(Simulator):
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256):
             raise StudyError(f"{location}.workers", f"expected an integer 1-256 (processes), got {workers!r}")
         creep = table.get("creep", "she")
-        if creep not in CREEP_LAWS:
-            raise StudyError(f"{location}.creep", f"expected one of {', '.join(repr(c) for c in CREEP_LAWS)}, got {creep!r}")
         grid = table.get("fastsim_grid", DEFAULT_FASTSIM_GRID)
-        lo, hi = FASTSIM_GRID_RANGE
-        if isinstance(grid, bool) or not isinstance(grid, int) or not lo <= grid <= hi:
-            raise StudyError(f"{location}.fastsim_grid", f"expected an integer {lo}-{hi} (strips and elements per "
-                                                         f"contact), got {grid!r}")
+        problem = _creep_problem(creep, grid)
+        if problem:
+            raise StudyError(f"{location}.{problem[0]}", problem[1])
         return cls(workers=workers, creep=creep, fastsim_grid=grid)
 
     @property
@@ -429,8 +434,7 @@ class VehicleSimulator(Simulator):
     # -- internals -----------------------------------------------------------------------
     def _model(self, cfg: BatchConfig, dt: float) -> VehicleModel:
         """The batch model of ``cfg`` at step ``dt`` [s] with this simulator's creep law."""
-        return VehicleModel(cfg, self.params, dt=dt, creep=self.creep,
-                            fastsim_grid=self.fastsim_grid if self.creep == "fastsim" else 0)
+        return VehicleModel(cfg, self.params, dt=dt, creep=self.creep, fastsim_grid=self.fastsim_grid)
 
     def _run_setup(self, spec: RunSpec, cond: _Condition) -> "_RunSetup":
         """What of ``spec`` the integration uses besides its condition and track: stiffnesses,
