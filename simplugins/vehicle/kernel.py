@@ -18,8 +18,8 @@ Arrays: ``x`` the state (72, the layout of :mod:`.vehicle`); ``k`` the scalar pa
 the servo parameters of each axle box), ``delay`` (4 precedence delays in steps), ``track``
 ((6, G) track fields on a grid of step ``ds`` from ``s0``), ``hist`` (the filtered curvature
 per step, written by the integrator), and the contact lookup table ``lk`` ((n, 24): a row per lateral position, from
-``lk_y0`` by ``lk_dy``). Outputs per call: ``dx`` and ``out`` (:data:`OUT_SIZE`: the recorded
-signals, then the diagnostic contact forces of :data:`OUT_SLICES`).
+``lk_y0`` by ``lk_dy``). Outputs: ``dx`` per :func:`rhs` call, and from it :func:`outputs`
+(:data:`OUT_SIZE`: the recorded signals, then the diagnostic contact forces of :data:`OUT_SLICES`).
 """
 
 from __future__ import annotations
@@ -319,12 +319,13 @@ def scratch():
         np.empty((2,)),  # xiy
         np.empty((2,)),  # sp
         np.empty((8, 2, 2)),  # cs
+        np.empty((8, 2)),  # N: the slots' normal forces [N], read by :func:`outputs`
     )
 
 
 @_jit
-def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, ws, fastsim=None):
-    """d/dt of ``x`` at ``t`` into ``dx``; with ``want`` the outputs into ``out``. ``step`` is
+def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, ws, fastsim=None):
+    """d/dt of ``x`` at ``t`` into ``dx``, leaving in ``ws`` what :func:`outputs` reads. ``step`` is
     the integrator's step index (the steering's precedence delay line reads ``hist``); ``ws``
     is the scratch arrays of :func:`scratch` (no allocation per call). ``fastsim``: ``None``
     for the default creep law (Kalker's linear theory saturated after Shen, Hedrick and
@@ -332,7 +333,7 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
     default law is compiled without the FASTSIM branch, as fast as before it existed."""
     (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
      kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
-     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs) = ws
+     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl) = ws
     Fx_prim[:] = 0.0
     Mz_prim[:] = 0.0
     Fy_c[:] = 0.0
@@ -517,8 +518,7 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
                 Fx_c[wsi] += tx
                 Mz_c[wsi] += -arm[j, s] * tx + mz * cosd
                 wear[wsi] += abs(tx * xix[s] + ty * xiy[s] + mz * sp[s])
-                if want:
-                    out[55 + 2 * j + s] = N
+                N_sl[j, s] = N
         Fy_c[wsi] = Fy8[2 * wsi] + Fy8[2 * wsi + 1]
 
     # ---------------- wheelsets ----------------
@@ -597,32 +597,46 @@ def rhs(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, 
         dx[42 + j] = dxs_act[0, j]
         dx[50 + j] = dxs_act[1, j]
         dx[58 + j] = dxs_act[2, j]
-    if want:
-        for j in range(8):
-            out[j] = -Fy8[j]
-            out[8 + j] = Q8[j]
-            out[30 + j] = F_act[j]
-        for wsi in range(4):
-            out[16 + wsi] = x[4 + wsi]
-            out[20 + wsi] = wear[wsi]
-            out[24 + wsi] = dx[21 + 18] + (ws_off[wsi] - body_off) * dx[21 + 19] + a_nc[wsi] - g * phic
-            out[38 + wsi] = yrel[wsi]
-            out[43 + wsi] = Fy_c[wsi]
-            out[47 + wsi] = Fx_c[wsi]
-            out[51 + wsi] = Mz_c[wsi]
-        out[28] = dx[21 + 12] + a_nc[4]
-        out[29] = dx[21 + 13] + a_nc[5]
-        out[42] = x[70]
+
+@_jit
+def outputs(x, dx, k, ws, out):
+    """The recorded signals and diagnostics (:data:`OUT_SLICES`) into ``out``, from the state
+    ``x``, its derivative ``dx`` and the scratch ``ws`` of the :func:`rhs` call that gave
+    ``dx`` (a separate function, so that one compiled right-hand side serves every RK4 stage)."""
+    (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
+     kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
+     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl) = ws
+    g, wo0, wo1, wo2, wo3, body_off = k[37], k[42], k[43], k[44], k[45], k[48]
+    ws_off = (wo0, wo1, wo2, wo3)
+    phic = x[20]
+    for j in range(8):
+        out[j] = -Fy8[j]
+        out[8 + j] = Q8[j]
+        out[30 + j] = F_act[j]
+        for s in range(2):
+            out[55 + 2 * j + s] = N_sl[j, s]
+    for wsi in range(4):
+        out[16 + wsi] = x[4 + wsi]
+        out[20 + wsi] = wear[wsi]
+        out[24 + wsi] = dx[21 + 18] + (ws_off[wsi] - body_off) * dx[21 + 19] + a_nc[wsi] - g * phic
+        out[38 + wsi] = yrel[wsi]
+        out[43 + wsi] = Fy_c[wsi]
+        out[47 + wsi] = Fx_c[wsi]
+        out[51 + wsi] = Mz_c[wsi]
+    out[28] = dx[21 + 12] + a_nc[4]
+    out[29] = dx[21 + 13] + a_nc[5]
+    out[42] = x[70]
 
 
 @_jit
 def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, fastsim=None):
     """:func:`rhs` for every run (first axis of ``x``, ``dx``, ``out``, ``run``, ``box``,
-    ``delay``, ``track``, ``hist``)."""
+    ``delay``, ``track``, ``hist``); with ``want`` also its :func:`outputs` into ``out``."""
     w = scratch()
     for b in range(x.shape[0]):
-        rhs(t, x[b], dx[b], out[b], want, k, run[b], box[b], delay[b], track[b], s0, ds, hist[b], step, lk, lk_y0,
-            lk_dy, w, fastsim)
+        rhs(t, x[b], dx[b], k, run[b], box[b], delay[b], track[b], s0, ds, hist[b], step, lk, lk_y0, lk_dy, w, fastsim)
+        if want:
+            outputs(x[b], dx[b], k, w, out[b])
 
 
 @_jit
@@ -647,9 +661,9 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
     for step in range(n_steps + 1):
         t = step * dt
         hist[step] = x[70]
-        want = step % record_every == 0
-        rhs(t, x, k1, out, want, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
-        if want:
+        rhs(t, x, k1, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        if step % record_every == 0:
+            outputs(x, k1, k, w, out)
             for i in range(RECORDED):
                 rec[r, i] = out[i]
             t_rec[r] = t
@@ -667,13 +681,13 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
             break
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k1[i]
-        rhs(t + dt / 2, xs, k2, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        rhs(t + dt / 2, xs, k2, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k2[i]
-        rhs(t + dt / 2, xs, k3, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        rhs(t + dt / 2, xs, k3, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             xs[i] = x[i] + dt * k3[i]
-        rhs(t + dt, xs, k4, out, False, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        rhs(t + dt, xs, k4, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         for i in range(N_STATES):
             x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
     return r, OK, n_steps * dt
