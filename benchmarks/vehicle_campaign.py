@@ -296,6 +296,15 @@ def steady(creep: str = "she") -> None:
             within10 += abs(got / ref - 1) <= 0.10
             within30 += abs(got / ref - 1) <= 0.30
     print(f"{within10} of {4 * len(TABLE4)} values within ±10 %, {within30} within ±30 %")
+    unsettled = []
+    for s, r in zip(TABLE4, res):
+        st, sp = r.metadata["steady_state"], r.metadata.get("steady_state_spread") or {}
+        for name, unit in (("attack_angle_mrad", "mrad"), ("track_shift_force_kN", "kN"), ("y_over_q", ""), ("wear_number_N", "N")):
+            mean, std = abs(st[name][0]), (sp.get(name) or [0.0])[0]
+            if std > 0.05 * max(mean, 1e-12):
+                unsettled.append(f"{s} {name}: mean {mean:.3g}, standard deviation {std:.3g} {unit}".rstrip())
+    print("not settled on the arc (standard deviation over the averaging stretch above 5 % of the mean):",
+          "none" if not unsettled else "\n  " + "\n  ".join(unsettled))
 
 
 TARGETS_S = {"paper campaign": 8.0, "records 20": 60.0}

@@ -4,7 +4,9 @@
                   [--no-irregularity] [--format table|json] [--out DIR] [--study PATH]
 
 ``--format json`` prints ``{"spec": …, "indicators": {name: [per wheelset, leading first]},
-"steady_state": …, "metadata": …}``. ``--out DIR`` writes ``time_history.csv`` (every
+"steady_state": …, "steady_state_spread": …, "metadata": …}`` (on a curve, the steady values
+over the circular arc and the standard deviation of each over the same stretch: near zero once
+the run has settled). ``--out DIR`` writes ``time_history.csv`` (every
 recorded sample, 250 Hz) and ``figures.png`` (angle of attack, track shift force, wear number
 and Y/Q of every wheelset along the track, as the paper's Figs. 7 and 9). The CLI is an edge:
 it imports the core (study loading, run specs) and the plugin.
@@ -72,7 +74,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                "indicators": {k: result.indicators[k] for k in MAIN_INDICATORS},
                "all_indicators": result.indicators,
                "steady_state": result.metadata.get("steady_state"),
-               "metadata": {k: v for k, v in result.metadata.items() if k != "steady_state"}}
+               "steady_state_spread": result.metadata.get("steady_state_spread"),
+               "metadata": {k: v for k, v in result.metadata.items() if k not in ("steady_state", "steady_state_spread")}}
         print(json.dumps(doc, indent=2))
         return 0
     print(f"{spec.label}  ({'ORE B176 high' if spec.irregularity else 'no'} irregularity)")
@@ -85,9 +88,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             print(f"{name + ' (99.85 %)':34s} " + " ".join(f"{v:8.3f}" for v in p))
     st = result.metadata.get("steady_state")
     if st:
-        print("steady state on the circular arc:")
+        spread = result.metadata.get("steady_state_spread") or {}
+        print("steady state on the circular arc (mean, and its standard deviation over the same stretch):")
         for name, vals in st.items():
             print(f"  {name:32s} " + " ".join(f"{v:8.3f}" for v in vals))
+            if name in spread:
+                print(f"  {'  standard deviation':32s} " + " ".join(f"{v:8.3f}" for v in spread[name]))
     m = result.metadata
     print(f"bogie lateral r.m.s. max {m['bogie_lateral_rms_max_m_per_s2']:.2f} m/s² (limit {m['bogie_lateral_rms_limit_m_per_s2']:.2f});"
           f" {m['simulated_time_s']:.1f} s simulated, {m['steps']} steps")

@@ -623,18 +623,28 @@ class VehicleSimulator(Simulator):
         meta["hunting"] = bool(meta["bogie_lateral_rms_max_m_per_s2"] > meta["bogie_lateral_rms_limit_m_per_s2"])
         if arc is not None:
             a0, a1 = arc
-            steady: dict[str, list[float]] = {k: [] for k in ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")}
+            names = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
+            steady: dict[str, list[float]] = {k: [] for k in names}
+            spread: dict[str, list[float]] = {k: [] for k in names}
             for w, off in enumerate(p.wheelset_offsets):
                 sw = s - off
                 m = (sw >= a0 + 20.0) & (sw <= a1)
                 if not m.any():
                     continue
+                yqw = rec.Y[b][m, 2 * w:2 * w + 2] / rec.Q[b][m, 2 * w:2 * w + 2]
+                worst = int(np.argmax(np.abs(yqw.mean(axis=0))))
+                samples = (rec.attack[b][m, w] * 1e3, (rec.Y[b][m, 2 * w] + rec.Y[b][m, 2 * w + 1]) / 1e3,
+                           np.abs(yqw[:, worst]), rec.wear[b][m, w])
+                for name, x in zip(names, samples):
+                    spread[name].append(float(np.std(x)))
                 steady["attack_angle_mrad"].append(float(np.mean(rec.attack[b][m, w]) * 1e3))
                 steady["track_shift_force_kN"].append(float(np.mean(rec.Y[b][m, 2 * w] + rec.Y[b][m, 2 * w + 1]) / 1e3))
-                yqw = rec.Y[b][m, 2 * w:2 * w + 2] / rec.Q[b][m, 2 * w:2 * w + 2]
                 steady["y_over_q"].append(float(np.abs(yqw.mean(axis=0)).max()))
                 steady["wear_number_N"].append(float(np.mean(rec.wear[b][m, w])))
             meta["steady_state"] = steady
+            # the standard deviation of each over the same stretch: near zero when the run has
+            # settled, large when the "steady" value is the mean of an oscillation
+            meta["steady_state_spread"] = spread
         ts = None
         if spec.options.get("time_series"):
             ts = {"t_s": rec.t.tolist(), "s_m": s.tolist()}

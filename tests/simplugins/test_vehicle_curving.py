@@ -36,7 +36,7 @@ FASTSIM_REACHED_WITHIN_10, FASTSIM_REACHED_WITHIN_30 = 15, 35
 def _steady(sim: VehicleSimulator) -> dict:
     study = load_study()
     res = sim.run_many([run_spec(study, s, None, "curve", irregularity=False) for s in SCHEMES])
-    return {s: r.metadata["steady_state"] for s, r in zip(SCHEMES, res)}
+    return {s: {**r.metadata["steady_state"], "spread": r.metadata["steady_state_spread"]} for s, r in zip(SCHEMES, res)}
 
 
 @pytest.fixture(scope="module")
@@ -65,10 +65,16 @@ def _assert_table4_target(steady) -> None:
 
 
 def _print_table4(steady, err, title: str) -> tuple[int, int]:
-    print(f"\nTable 4, leading wheelset, {title} (vehicle / paper, deviation): AoA mrad | ΣY kN | Y/Q | wear N")
+    print(f"\nTable 4, leading wheelset, {title} (vehicle / paper, deviation; ~ marks a mean whose standard "
+          "deviation over the arc is above 5 % of it, the rest of the line lists them): AoA mrad | ΣY kN | Y/Q | wear N")
+    names = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
     for s in SCHEMES:
-        cells = [f"{g:7.3f} / {w:<6} {100 * err[(s, i)]:+4.0f} %" for i, (g, w) in enumerate(zip(_lead(steady[s]), TABLE4[s]))]
-        print(f"  {s:8s}" + " | ".join(cells))
+        spread = [steady[s]["spread"][n][0] for n in names]
+        loose = [abs(sd) > 0.05 * abs(g) for sd, g in zip(spread, _lead(steady[s]))]
+        cells = [f"{g:7.3f}{'~' if lo else ' '}/ {w:<6} {100 * err[(s, i)]:+4.0f} %"
+                 for i, (g, w, lo) in enumerate(zip(_lead(steady[s]), TABLE4[s], loose))]
+        notes = [f"{n} ± {sd:.3g}" for n, sd, lo in zip(names, spread, loose) if lo]
+        print(f"  {s:8s}" + " | ".join(cells) + ("   (" + ", ".join(notes) + ")" if notes else ""))
     n10 = sum(abs(e) <= 0.10 for e in err.values())
     n30 = sum(abs(e) <= 0.30 for e in err.values())
     print(f"  within ±10 %: {n10}/40, within ±30 %: {n30}/40")
@@ -257,3 +263,31 @@ def test_radial_wheelset_on_r250_runs_at_the_flange_root():
     share = (p.m_body + 2 * p.m_bogie + 4 * p.m_wheelset) * 0.65 / 4
     assert q0 * 8 / GRAVITY == pytest.approx(43.2e3, rel=1e-3)
     assert normal / share == pytest.approx(0.89, abs=0.03)
+
+
+def test_steady_state_spread_is_the_standard_deviation_over_the_averaging_stretch():
+    # The spread beside each steady value (its standard deviation over the same stretch of the
+    # arc), recomputed here from the run's time series: for the leading wheelset the stretch is
+    # from 20 m after the arc's start (lead-in 30 m + transition 100 m) to the run's end.
+    import dataclasses
+
+    from simplugins.vehicle.vehicle_params import RunParams
+
+    rp = RunParams(curve_circular_m=50.0)
+    spec = dataclasses.replace(run_spec(load_study(), "A2", None, "curve", irregularity=False),
+                               options={"time_series": True})
+    res = VehicleSimulator(run_params=rp, workers=1).run(spec)
+    ts = res.time_series
+    s = np.array(ts["s_m"])
+    arc_start = rp.curve_lead_in_m + 100.0
+    m = (s >= arc_start + 20.0) & (s <= arc_start + rp.curve_circular_m)
+    steady, spread = res.metadata["steady_state"], res.metadata["steady_state_spread"]
+    for name, key in (("attack_angle_mrad", "attack_angle_mrad_w1"), ("track_shift_force_kN", "track_shift_force_kN_w1"),
+                      ("wear_number_N", "wear_number_N_w1")):
+        x = np.array(ts[key])[m]
+        assert steady[name][0] == pytest.approx(x.mean(), rel=1e-9, abs=1e-12), name
+        assert spread[name][0] == pytest.approx(x.std(), rel=1e-9, abs=1e-12), name
+    assert set(spread) == set(steady) and all(len(spread[k]) == len(steady[k]) == 4 for k in steady)
+    # A2 settles on the arc: its leading wheelset's values vary by under 5 % of their mean there
+    for name in steady:
+        assert spread[name][0] < 0.05 * abs(steady[name][0]), name
