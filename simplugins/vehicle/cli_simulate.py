@@ -40,6 +40,15 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=cmd_simulate)
 
 
+def vehicle_simulator(study_path: str | None):
+    """The vehicle simulator as the study configures it (its ``[simulators.vehicle]`` table:
+    creep law, FASTSIM grid; errors name the field), as ``fmea rpn --severity vehicle`` uses it."""
+    from fmea.model.study import load_study
+    from fmea.severity.assess import resolve_source
+
+    return resolve_source(load_study(study_path), "vehicle").simulator
+
+
 def build_spec(args: argparse.Namespace):
     """The RunSpec of the command line, with user errors for unknown ids."""
     from fmea.severity.plan import run_spec
@@ -62,10 +71,8 @@ def build_spec(args: argparse.Namespace):
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the simulation and print / write its results."""
-    from .simulator import VehicleSimulator
-
     spec = build_spec(args)
-    result = VehicleSimulator(workers=1).run(spec)
+    result = vehicle_simulator(args.study).run(spec)
     if args.out:
         write_outputs(result, Path(args.out))
     if args.format == "json":

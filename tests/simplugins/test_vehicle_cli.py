@@ -62,3 +62,25 @@ def test_json_and_outputs(tmp_path):
         header = next(csv.reader(fh))
     assert "attack_angle_mrad_w1" in header and "y_over_q_w1_left" in header
     assert (tmp_path / "out" / "figures.png").stat().st_size > 10_000
+
+
+def test_simulate_uses_the_studys_vehicle_configuration(study_copy):
+    # fmea simulate builds the vehicle as fmea rpn does: from the study's [simulators.vehicle]
+    # table (here FASTSIM on a 12 x 12 grid); without a table, the defaults
+    assert cli_simulate.vehicle_simulator(None).creep == "she"
+    path = study_copy / "study.toml"
+    path.write_text(path.read_text(encoding="utf-8") + '\n[simulators.vehicle]\ncreep = "fastsim"\nfastsim_grid = 12\n',
+                    encoding="utf-8")
+    sim = cli_simulate.vehicle_simulator(str(study_copy))
+    assert (sim.creep, sim.fastsim_grid) == ("fastsim", 12)
+
+
+def test_simulate_with_a_bad_vehicle_table_is_one_located_line(study_copy):
+    from conftest import run_cli
+
+    path = study_copy / "study.toml"
+    path.write_text(path.read_text(encoding="utf-8") + '\n[simulators.vehicle]\ncreep = "polach"\n', encoding="utf-8")
+    code, out, err = run_cli("simulate", "--study", str(study_copy), "--scheme", "A1", "--condition", "curve")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
+    assert "study.toml: simulators.vehicle.creep:" in lines[0] and "expected one of 'she', 'fastsim'" in lines[0]
