@@ -201,6 +201,16 @@ def assessment_value(x: ArrayLike, sign: str = "both") -> float:
     raise SimulationError("assessment.sign", f"expected '+', '-' or 'both', got {sign!r}")
 
 
+def assessment_values(x: ArrayLike) -> FloatArray:
+    """:func:`assessment_value` (``sign="both"``) of each row of a 2-D ``x`` (a section per
+    row), in one percentile call: the same order statistics and interpolation per row."""
+    xa = np.asarray(x, dtype=float)
+    if xa.ndim != 2 or xa.shape[1] == 0:
+        raise SimulationError("section", "expected a non-empty section per row")
+    p_hi, p_lo = np.percentile(xa, [99.85, 0.15], axis=1)
+    return np.maximum(p_hi, -p_lo)
+
+
 def _edge(fs: float, f_slowest: float, edge_time: float | None) -> int:
     """Samples to drop at each end: ``edge_time`` [s], by default four periods of the
     slowest filter corner ``f_slowest`` [Hz]."""

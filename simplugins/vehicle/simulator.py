@@ -559,17 +559,18 @@ class VehicleSimulator(Simulator):
         keep = (s >= rp.settle_m) & (rec.t <= rec.t[-1] - 4.0 / 20.0)
         ss = s[keep]
         try:
-            lp = lambda x: en.lowpass_zero_phase(np.asarray(x).T, fs)[..., keep]  # noqa: E731
-            Yf = lp(rec.Y[b])  # (8, n)
-            Qf = lp(rec.Q[b])
+            # the five recorded signals filtered in one call (per signal the same arithmetic;
+            # one call instead of five halves the filtering's cost, most of it per call)
+            signals = (rec.Y[b], rec.Q[b], rec.attack[b], rec.wear[b], rec.body_acc[b])
+            filtered = en.lowpass_zero_phase(np.concatenate(signals, axis=1).T, fs)[:, keep]
+            Yf, Qf, attack_f, wear_f, acc = np.split(filtered, np.cumsum([x.shape[1] for x in signals])[:-1])
             if np.any(Qf <= 0):
                 raise SimulationError(spec.label, "a wheel unloaded completely (filtered Q <= 0): Y/Q undefined, wheel lift")
             outward = np.array([1.0, -1.0] * 4)[:, None]
             yq = en.sliding_mean(Yf / Qf, ss)
             sumy = en.sliding_mean((Yf[0::2] + Yf[1::2]) / 1e3, ss)
-            aoa = en.sliding_mean(lp(rec.attack[b]) * 1e3, ss)
-            wear = en.sliding_mean(lp(rec.wear[b]), ss)
-            acc = lp(rec.body_acc[b])
+            aoa = en.sliding_mean(attack_f * 1e3, ss)
+            wear = en.sliding_mean(wear_f, ss)
         except SimulationError as exc:
             raise SimulationError(spec.label, exc.message) from None
         ind: dict[str, Any] = {}
@@ -577,18 +578,18 @@ class VehicleSimulator(Simulator):
         # EN 14363: the magnitude of (Y/Q)2m, worst wheel of each wheelset; the 99.85 % value
         # of each wheel is the larger of its 99.85 % and negated 0.15 % percentiles
         ind["y_over_q"] = np.abs(yqv).max(axis=(1, 2)).tolist()
-        ind["y_over_q_p99_85"] = [max(en.assessment_value(w, "both") for w in wheels) for wheels in yqv]
+        ind["y_over_q_p99_85"] = en.assessment_values(yqv.reshape(8, -1)).reshape(4, 2).max(axis=1).tolist()
         # the flange-climbing sense (Y pushing the rail outwards, positive) of the same windows
         yq_climb = (outward.reshape(4, 2, 1) * yqv)
         ind["y_over_q_flange_climb"] = yq_climb.max(axis=(1, 2)).tolist()
         ind["track_shift_force_kN"] = np.abs(sumy.value).max(axis=1).tolist()
-        ind["track_shift_force_kN_p99_85"] = [en.assessment_value(v, "both") for v in sumy.value]
+        ind["track_shift_force_kN_p99_85"] = en.assessment_values(sumy.value).tolist()
         ind["attack_angle_mrad"] = np.abs(aoa.value).max(axis=1).tolist()
-        ind["attack_angle_mrad_p99_85"] = [en.assessment_value(v, "both") for v in aoa.value]
+        ind["attack_angle_mrad_p99_85"] = en.assessment_values(aoa.value).tolist()
         ind["wear_number_N"] = wear.value.max(axis=1).tolist()
         ind["wear_number_N_p99_85"] = np.percentile(wear.value, 99.85, axis=1).tolist()
         ind["lateral_acceleration_m_per_s2"] = np.abs(acc).max(axis=1).tolist()
-        ind["lateral_acceleration_m_per_s2_p99_85"] = [en.assessment_value(v, "both") for v in acc]
+        ind["lateral_acceleration_m_per_s2_p99_85"] = en.assessment_values(acc).tolist()
         for k, v in ind.items():
             if not all(math.isfinite(x) for x in v):
                 raise SimulationError(spec.label, f"indicator {k} is not finite")

@@ -150,3 +150,13 @@ def test_bad_inputs_are_user_errors() -> None:
         I.sliding_mean(np.zeros(10), np.arange(10.0) * 0.1)  # 0.9 m record < 2 m window
     with pytest.raises(FmeaInputError):
         I.sliding_mean(np.zeros(3), np.array([0.0, 2.0, 1.0]))
+
+
+def test_assessment_values_of_rows_equal_the_value_of_each_row() -> None:
+    # the vectorised form the simulator uses: per row exactly assessment_value(row, "both")
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=(5, 997)) * np.array([1.0, 10.0, 0.1, 3.0, 1e3])[:, None] + np.array([0, 2, -1, 0, 5])[:, None]
+    got = I.assessment_values(x)
+    assert got.tolist() == [I.assessment_value(row, "both") for row in x]
+    with pytest.raises(FmeaInputError):
+        I.assessment_values(np.zeros((3, 0)))
