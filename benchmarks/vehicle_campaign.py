@@ -5,6 +5,7 @@
     python benchmarks/vehicle_campaign.py --steady        # Table 4 steady curving figures
     python benchmarks/vehicle_campaign.py --no-bench --records 20  # EN 14363 20-record campaign
     python benchmarks/vehicle_campaign.py --targets [--against OLD_TREE] [--repeats N] [--with-records]
+    python benchmarks/vehicle_campaign.py --no-bench --step-study 1,1.5,2,3  # indicators against the RK4 step
 
 ``--targets`` times the commands a user runs, each in a fresh interpreter with a fresh results
 store — ``fmea rpn --severity vehicle`` on the paper study (target ≤ 8 s wall) and, with
@@ -14,6 +15,10 @@ earlier revision, e.g. ``git worktree add /tmp/old COMMIT``) runs the same comma
 alternately with this tree, N times each, prints the before/after ratios of wall and CPU
 time (user + sys of the child) measured in the same run, and checks that both print the same
 worksheet to the last digit.
+
+``--step-study MS,...`` simulates a few of the paper's runs (curve and tangent, two seeds) at each
+RK4 step [ms] (both ``dt`` and ``dt_fast`` of ``RunParams``) and prints each run's largest
+indicators and their deviation from the first step's: how far the results depend on the step.
 
 The full campaign is the paper's: every scheme x failure case x condition of Table 6 plus
 the fault-free reference run of each scheme and condition (and the passive vehicle), ORE B176
@@ -307,6 +312,41 @@ def steady(creep: str = "she") -> None:
           "none" if not unsettled else "\n  " + "\n  ".join(unsettled))
 
 
+#: The runs of --step-study: the harshest tangent cases (a hard-over of all 40 kN EHAs, a
+#: hunting B1), an ordinary hard-over, and three curve cases.
+STEP_CASES = (("C1", "max-force-all", "tangent"), ("B1", "zero-force-all", "tangent"), ("A1", "max-force-one", "tangent"),
+              ("A2", "max-force-one", "curve"), ("C2", "zero-force-all", "curve"), ("A1", "inverse-one", "curve"))
+
+
+def step_study(steps_ms: list[float], seeds: tuple[int, ...] = (0, 1)) -> None:
+    """Each run of :data:`STEP_CASES` at every RK4 step of ``steps_ms`` [ms]: its largest
+    (Y/Q)max, (ΣY)max, angle of attack, wear number and bogie r.m.s. over the wheelsets, and
+    their deviation from the first step's."""
+    from dataclasses import replace as dc_replace
+
+    from fmea.errors import SimulationError
+
+    study = load_study()
+    keys = ("y_over_q", "track_shift_force_kN", "attack_angle_mrad", "wear_number_N",
+            "bogie_lateral_acceleration_rms_m_per_s2")
+    print("run / step: Y/Q | ΣY kN | AoA mrad | wear N | bogie r.m.s. m/s² (largest over the wheelsets; % from the first step)")
+    for case in STEP_CASES:
+        for seed in seeds:
+            spec = run_spec(study, *case, seed=seed)
+            base = None
+            for ms in steps_ms:
+                rp = dc_replace(RunParams(), dt=ms * 1e-3, dt_fast=ms * 1e-3)
+                try:
+                    res = VehicleSimulator(run_params=rp, workers=1).run(spec)
+                except SimulationError as exc:
+                    print(f"{spec.label:45s} {ms:4g} ms: {exc.message[:80]}")
+                    continue
+                vals = [max(res.indicators[k]) for k in keys]
+                base = base or vals
+                print(f"{spec.label:45s} {ms:4g} ms: " + " | ".join(f"{v:8.4g} ({100 * (v / b - 1):+6.1f} %)"
+                                                                      for v, b in zip(vals, base)))
+
+
 TARGETS_S = {"paper campaign": 8.0, "records 20": 60.0}
 
 
@@ -381,7 +421,12 @@ def main() -> int:
                     help="with --targets: also time an earlier checkout, alternately, and print the ratios")
     ap.add_argument("--repeats", type=int, default=1, metavar="N", help="with --targets: runs of each tree")
     ap.add_argument("--with-records", action="store_true", help="with --targets: also the 20-record campaign")
+    ap.add_argument("--step-study", default=None, metavar="MS,...",
+                    help="simulate a few runs at each RK4 step [ms] and print how the indicators move")
     args = ap.parse_args()
+    if args.step_study:
+        step_study([float(v) for v in args.step_study.split(",")])
+        return 0
     if args.targets:
         targets(args.against, args.repeats, args.with_records)
         return 0

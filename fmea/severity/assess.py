@@ -137,17 +137,21 @@ def plan_rows(
     planned = {key: ([faulty_spec(key, seed) for seed in seeds],
                      [run_spec(g, key[0], None, key[2], seed) for seed in seeds]) for key in keys}
     sim.check_campaign([s for faulty, reference in planned.values() for s in (*faulty, *reference)])
+    by_record: list[list[RunSpec]] = [[] for _ in seeds]
     for key, (faulty, reference) in planned.items():
         if not sim.supports(faulty[0]):
             continue
-        for spec in faulty:
-            wanted.setdefault(spec.key(), spec)
         ref_keys = None
         if sim.supports(reference[0]):
             ref_keys = [r.key() for r in reference]
-            for spec in reference:
-                wanted.setdefault(spec.key(), spec)
+        for i in seeds:
+            by_record[i] += [faulty[i], reference[i]] if ref_keys is not None else [faulty[i]]
         pairs[key] = ([f.key() for f in faulty], ref_keys)
+    # record by record: the runs of one irregularity seed come together, so that a simulator
+    # that builds a track per seed (and keeps the last few) builds each once, however many
+    # records there are
+    for spec in (s for record in by_record for s in record):
+        wanted.setdefault(spec.key(), spec)
     return list(wanted.values()), pairs
 
 
