@@ -2,6 +2,8 @@
 exported workbook, and its RPN and AP for every row must equal the toolkit's.
 
 CI installs LibreOffice (.ci/system-packages); locally the test is skipped without soffice.
+Both tests are in this one file so that the suite's ``--dist loadfile`` runs them in one worker,
+one after the other: one soffice at a time on the machine.
 """
 
 from __future__ import annotations
@@ -72,7 +74,6 @@ def _study_with_many_ratings():
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("libreoffice")  # one soffice at a time on the machine (see _recalculated)
 def test_libreoffice_computes_the_toolkits_rpn_and_ap(tmp_path):
     analysis = analyse(_study_with_many_ratings(), "paper")
     book = write_analysis_workbook(analysis, tmp_path / "fmea-workbook.xlsx")
@@ -109,7 +110,6 @@ def test_libreoffice_computes_the_toolkits_rpn_and_ap(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("libreoffice")  # one soffice at a time on the machine (see _recalculated)
 def test_a_workbook_saved_by_libreoffice_reads_back_as_the_same_study(tmp_path):
     """LibreOffice writes shared strings, its own styles and cached values: the import
     reads the same study from its copy, and the fast reader agrees with openpyxl on it."""
