@@ -412,7 +412,7 @@ class VehicleSimulator(Simulator):
         return self._pool
 
     def warm_up(self, spec: RunSpec) -> None:
-        """Load (or compile, the first time after installing: ~30 s) the compiled kernel and
+        """Load (or compile, the first time after installing: ~11 s on 2 cores) the compiled kernel and
         build the contact table in this process: one right-hand side of ``spec``'s run."""
         cond = _condition(spec)
         cfg, _, _ = self._configure([spec], cond, n_steps=0)
