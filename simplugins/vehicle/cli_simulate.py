@@ -40,21 +40,21 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=cmd_simulate)
 
 
-def vehicle_simulator(study_path: str | None):
-    """The vehicle simulator as the study configures it (its ``[simulators.vehicle]`` table:
+def vehicle_simulator(study: Any):
+    """The vehicle simulator as ``study`` configures it (its ``[simulators.vehicle]`` table:
     creep law, FASTSIM grid; errors name the field), as ``fmea rpn --severity vehicle`` uses it."""
-    from fmea.model.study import load_study
     from fmea.severity.assess import resolve_source
 
-    return resolve_source(load_study(study_path), "vehicle").simulator
+    return resolve_source(study, "vehicle").simulator
 
 
-def build_spec(args: argparse.Namespace):
-    """The RunSpec of the command line, with user errors for unknown ids."""
+def build_spec(args: argparse.Namespace, study: Any = None):
+    """The RunSpec of the command line (``study``: the loaded ``--study``, loaded here if not
+    given), with user errors for unknown ids."""
     from fmea.severity.plan import run_spec
     from fmea.model.study import load_study
 
-    study = load_study(args.study)
+    study = load_study(args.study) if study is None else study
     if args.scheme not in study.schemes:
         raise FmeaInputError("--scheme", f"unknown scheme {args.scheme!r}; expected one of {', '.join(study.schemes)}")
     if args.condition not in study.conditions:
@@ -71,8 +71,11 @@ def build_spec(args: argparse.Namespace):
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """Run the simulation and print / write its results."""
-    spec = build_spec(args)
-    result = vehicle_simulator(args.study).run(spec)
+    from fmea.model.study import load_study
+
+    study = load_study(args.study)
+    spec = build_spec(args, study)
+    result = vehicle_simulator(study).run(spec)
     if args.out:
         write_outputs(result, Path(args.out))
     if args.format == "json":

@@ -637,11 +637,10 @@ class VehicleSimulator(Simulator):
                 samples = (rec.attack[b][m, w] * 1e3, (rec.Y[b][m, 2 * w] + rec.Y[b][m, 2 * w + 1]) / 1e3,
                            np.abs(yqw[:, worst]), rec.wear[b][m, w])
                 for name, x in zip(names, samples):
+                    steady[name].append(float(np.mean(x)))
                     spread[name].append(float(np.std(x)))
-                steady["attack_angle_mrad"].append(float(np.mean(rec.attack[b][m, w]) * 1e3))
-                steady["track_shift_force_kN"].append(float(np.mean(rec.Y[b][m, 2 * w] + rec.Y[b][m, 2 * w + 1]) / 1e3))
-                steady["y_over_q"].append(float(np.abs(yqw.mean(axis=0)).max()))
-                steady["wear_number_N"].append(float(np.mean(rec.wear[b][m, w])))
+                # Y/Q: the magnitude of the worst wheel's mean (its samples keep their sign)
+                steady["y_over_q"][-1] = float(np.abs(yqw.mean(axis=0)).max())
             meta["steady_state"] = steady
             # the standard deviation of each over the same stretch: near zero when the run has
             # settled, large when the "steady" value is the mean of an oscillation

@@ -67,11 +67,13 @@ def test_json_and_outputs(tmp_path):
 def test_simulate_uses_the_studys_vehicle_configuration(study_copy):
     # fmea simulate builds the vehicle as fmea rpn does: from the study's [simulators.vehicle]
     # table (here FASTSIM on a 12 x 12 grid); without a table, the defaults
-    assert cli_simulate.vehicle_simulator(None).creep == "she"
+    from fmea.model.study import load_study
+
+    assert cli_simulate.vehicle_simulator(load_study()).creep == "she"
     path = study_copy / "study.toml"
     path.write_text(path.read_text(encoding="utf-8") + '\n[simulators.vehicle]\ncreep = "fastsim"\nfastsim_grid = 12\n',
                     encoding="utf-8")
-    sim = cli_simulate.vehicle_simulator(str(study_copy))
+    sim = cli_simulate.vehicle_simulator(load_study(str(study_copy)))
     assert (sim.creep, sim.fastsim_grid) == ("fastsim", 12)
 
 
