@@ -6,6 +6,7 @@
     python benchmarks/vehicle_campaign.py --no-bench --records 20  # EN 14363 20-record campaign
     python benchmarks/vehicle_campaign.py --targets [--against OLD_TREE] [--repeats N] [--with-records]
     python benchmarks/vehicle_campaign.py --no-bench --step-study 1,1.5,2,3  # indicators against the RK4 step
+    python benchmarks/vehicle_campaign.py --no-bench --rank-step-study 2/1.5,1/1.5,3/1.5,2/1 --records 20
 
 ``--targets`` times the commands a user runs, each in a fresh interpreter with a fresh results
 store — ``fmea rpn --severity vehicle`` on the paper study (target ≤ 8 s wall) and, with
@@ -19,6 +20,11 @@ worksheet to the last digit.
 ``--step-study MS,...`` simulates a few of the paper's runs (curve and tangent, two seeds) at each
 RK4 step [ms] (both ``dt`` and ``dt_fast`` of ``RunParams``) and prints each run's largest
 indicators and their deviation from the first step's: how far the results depend on the step.
+
+``--rank-step-study CURVE/TANGENT,...`` rates the whole worksheet (``--records N`` records, default 1)
+once per pair of RK4 steps [ms] — ``dt`` (below ``fast_speed``: the curve runs) / ``dt_fast`` (the
+tangent runs) — and prints, against the first pair, every row whose severity rank differs and the
+count: whether the step changes what the FMEA concludes, not only the indicators.
 
 The full campaign is the paper's: every scheme x failure case x condition of Table 6 plus
 the fault-free reference run of each scheme and condition (and the passive vehicle), ORE B176
@@ -347,6 +353,34 @@ def step_study(steps_ms: list[float], seeds: tuple[int, ...] = (0, 1)) -> None:
                                                                       for v, b in zip(vals, base)))
 
 
+def rank_step_study(pairs_ms: list[tuple[float, float]], records: int) -> None:
+    """The worksheet's severity ranks at each (curve, tangent) RK4 step pair [ms] of ``pairs_ms``
+    over ``records`` records, each against the first pair's (see the module docstring)."""
+    from dataclasses import replace as dc_replace
+
+    from fmea.severity.assess import campaign_runner
+
+    study = load_study()
+    first: dict | None = None
+    for curve_ms, tangent_ms in pairs_ms:
+        rp = dc_replace(RunParams(), dt=curve_ms * 1e-3, dt_fast=tangent_ms * 1e-3)
+        sim = VehicleSimulator(run_params=rp)
+        source = SeveritySource(sim, f"simulator {sim.name} {sim.version}", sim.name)
+        t0 = time.perf_counter()
+        assessed = assess_rows(study, source, run=campaign_runner(source, executor="serial"), records=records)
+        wall = time.perf_counter() - t0
+        sim.close()
+        ranks = {k: a.rank for k, a in assessed.items() if a is not None}
+        label = f"curve {curve_ms:g} ms / tangent {tangent_ms:g} ms"
+        if first is None:
+            first = ranks
+            print(f"{label}: {len(ranks)} rows rated over {records} record(s) in {wall:.0f} s wall (the reference)")
+            continue
+        differ = sorted(k for k in ranks if ranks[k] != first.get(k))
+        print(f"{label}: {len(differ)} of {len(ranks)} severity ranks differ from the reference "
+              f"({wall:.0f} s wall)" + "".join(f"\n  {' / '.join(k)}: {first.get(k)} -> {ranks[k]}" for k in differ))
+
+
 TARGETS_S = {"paper campaign": 8.0, "records 20": 60.0}
 
 
@@ -423,7 +457,19 @@ def main() -> int:
     ap.add_argument("--with-records", action="store_true", help="with --targets: also the 20-record campaign")
     ap.add_argument("--step-study", default=None, metavar="MS,...",
                     help="simulate a few runs at each RK4 step [ms] and print how the indicators move")
+    ap.add_argument("--rank-step-study", default=None, metavar="CURVE/TANGENT,...",
+                    help="rate the worksheet (over --records N records) at each pair of RK4 steps [ms] and print "
+                         "the rows whose severity rank differs from the first pair's")
     args = ap.parse_args()
+    if args.rank_step_study:
+        try:
+            pairs = [tuple(float(x) for x in item.split("/")) for item in args.rank_step_study.split(",")]
+        except ValueError:
+            ap.error("--rank-step-study: expected CURVE_MS/TANGENT_MS pairs, e.g. 2/1.5,1/1.5")
+        if any(len(p) != 2 or not all(0 < x < 10 for x in p) for p in pairs):
+            ap.error("--rank-step-study: expected CURVE_MS/TANGENT_MS pairs of steps between 0 and 10 ms, e.g. 2/1.5,1/1.5")
+        rank_step_study(pairs, max(args.records, 1))
+        return 0
     if args.step_study:
         step_study([float(v) for v in args.step_study.split(",")])
         return 0
