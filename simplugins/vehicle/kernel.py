@@ -647,7 +647,17 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
     as :func:`rhs`. Stops at the
     first recorded sample with a non-finite state or a wheelset beyond ``y_lim`` (off the
     contact table: flange climbing). Returns ``(samples recorded, status, time [s])`` with
-    status :data:`OK`, :data:`NON_FINITE` or :data:`OFF_TABLE`."""
+    status :data:`OK`, :data:`NON_FINITE` or :data:`OFF_TABLE`.
+
+    Sample ``r`` > 0 is the mean of each output over the record interval that ends at
+    ``t_rec[r]`` (sample 0 the value at rest): the outputs of the four stages integrated with
+    RK4's own weights, as the state is. A point sample every few steps aliases a flange impact
+    — a Hertzian contact force of some hundred kN for about a millisecond — into the recorded
+    band: a sample that lands on the impact carries all of it, the next one none, so the
+    low-passed force depended on where the samples fell (the step, the seed). The interval
+    mean keeps each impact's impulse, as a measuring chain's anti-aliasing filter does, and
+    attenuates a 20 Hz component (EN 14363's low-pass corner) by (2π 20 Hz T)² / 24 = 0.1 %
+    at T = 4 ms."""
     dt = k[40]
     x = np.zeros(N_STATES)
     xs = np.empty(N_STATES)
@@ -656,16 +666,19 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
     k3 = np.empty(N_STATES)
     k4 = np.empty(N_STATES)
     out = np.empty(OUT_SIZE)
+    mean = np.zeros(RECORDED)  # the outputs integrated over the current record interval
+    weight = dt / 6.0 / (record_every * dt)  # RK4's stage weight dt/6, over the interval's length
     w = scratch()
     r = 0
     for step in range(n_steps + 1):
         t = step * dt
         hist[step] = x[70]
         rhs(t, x, k1, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(x, k1, k, w, out)
         if step % record_every == 0:
-            outputs(x, k1, k, w, out)
             for i in range(RECORDED):
-                rec[r, i] = out[i]
+                rec[r, i] = out[i] if step == 0 else mean[i]
+                mean[i] = 0.0
             t_rec[r] = t
             r += 1
             finite = True
@@ -679,15 +692,26 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
                     return r, OFF_TABLE, t
         if step == n_steps:
             break
+        for i in range(RECORDED):
+            mean[i] += weight * out[i]
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k1[i]
         rhs(t + dt / 2, xs, k2, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k2, k, w, out)
+        for i in range(RECORDED):
+            mean[i] += 2.0 * weight * out[i]
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k2[i]
         rhs(t + dt / 2, xs, k3, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k3, k, w, out)
+        for i in range(RECORDED):
+            mean[i] += 2.0 * weight * out[i]
         for i in range(N_STATES):
             xs[i] = x[i] + dt * k3[i]
         rhs(t + dt, xs, k4, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k4, k, w, out)
+        for i in range(RECORDED):
+            mean[i] += weight * out[i]
         for i in range(N_STATES):
             x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
     return r, OK, n_steps * dt
