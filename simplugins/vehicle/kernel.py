@@ -63,6 +63,9 @@ OUT_SLICES = {"Y": (0, 8), "Q": (8, 16), "attack": (16, 20), "wear": (20, 24), "
 RECORDED = 43
 OUT_SIZE = 71
 N_STATES = 72
+#: How :func:`integrate_run` records, part of every result's key: change it with the scheme, so
+#: that a results store does not hand back signals recorded the earlier way (point samples).
+RECORDING_SCHEME = "interval means, RK4 stage weights"
 #: Divergence codes returned by :func:`integrate_run`.
 OK, NON_FINITE, OFF_TABLE = 0, 1, 2
 

@@ -283,7 +283,7 @@ class VehicleSimulator(Simulator):
         servos = {f"{t}{f}": dataclasses.asdict(fn(f)) for t, fn in (("HSA", hsa_params), ("EHA", eha_params)) for f in (20.0, 40.0)}
         blob = json.dumps({"params": dataclasses.asdict(self.params), "run": dataclasses.asdict(self.run_params),
                            "servos": servos, "explicit_laminar_pressure": EXPLICIT_LAMINAR_PRESSURE,
-                           "explicit_relief_gain": EXPLICIT_RELIEF_GAIN,
+                           "explicit_relief_gain": EXPLICIT_RELIEF_GAIN, "recording": kernel.RECORDING_SCHEME,
                            # the default creep law adds nothing: earlier stores stay valid
                            **({} if self.creep == "she" else {"creep": self.creep, "fastsim_grid": self.fastsim_grid,
                                                                "fastsim_scheme": kernel.FASTSIM_SCHEME})},

@@ -60,3 +60,13 @@ def test_a_flange_impact_does_not_alias_into_the_indicators(study):
     assert got[1.5][0] == pytest.approx(got[1.0][0], rel=0.05)
     assert got[1.5][1] == pytest.approx(got[1.0][1], rel=0.05)
     assert got[1.5][0] < 0.8  # below the EN 14363 limit, as at 1 ms
+
+
+def test_the_recording_scheme_is_part_of_every_results_key(monkeypatch):
+    """A results store must not hand back signals recorded the earlier way: the scheme goes into
+    the simulator's fingerprint (which every stored result's key carries)."""
+    from simplugins.vehicle import kernel
+
+    before = VehicleSimulator(workers=1).fingerprint
+    monkeypatch.setattr(kernel, "RECORDING_SCHEME", "point samples")
+    assert VehicleSimulator(workers=1).fingerprint != before
