@@ -286,34 +286,50 @@ def figures(out: Path, study, sim, by_key) -> list[Path]:
 
 
 def steady(creep: str = "she") -> None:
-    """Table 4: steady curving on R250 at 72.7 km/h without irregularity, leading wheelset;
+    """Table 4: steady curving on R250 at 72.7 km/h without irregularity; each value the largest
+    of the four wheelsets' (the paper's reading, see the README), the leading wheelset's beside;
     ``creep`` the simulator's creep law, ``she`` or ``fastsim[:GRID]``."""
+    import numpy as np
+
     study = load_study()
     sim = _simulator(creep)
     print(f"creep law: {sim.creep}" + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep == "fastsim" else ""))
     specs = [run_spec(study, s, None, "curve", irregularity=False) for s in TABLE4]
     res = sim.run_many(specs)
+    names = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
     base = res[0].metadata["steady_state"]["wear_number_N"][0]
-    within10 = within30 = 0
-    print("\nTable 4 (leading wheelset, mean over the circular arc): vehicle | paper")
-    print(f"{'scheme':8s} {'AoA mrad':>16s} {'ΣY kN':>16s} {'Y/Q':>14s} {'wear N':>18s} {'wear red.':>18s}")
+    counts = {"largest": [0, 0], "leading": [0, 0]}
+    markdown = []
+    print("\nTable 4 (mean over the circular arc; the largest over the wheelsets @ which one, "
+          "the leading wheelset's in brackets): vehicle | paper")
     for s, r in zip(TABLE4, res):
         st = r.metadata["steady_state"]
-        a, y, q, w = (abs(st["attack_angle_mrad"][0]), abs(st["track_shift_force_kN"][0]), st["y_over_q"][0], st["wear_number_N"][0])
-        pa = TABLE4[s]
-        red = "" if s == "passive" else f"{100 * (1 - w / base):5.1f} % | {100 * (1 - pa[3] / 474.89):5.1f} %"
-        print(f"{s:8s} {a:6.2f} | {pa[0]:6.2f} {y:6.2f} | {pa[1]:6.2f} {q:5.2f} | {pa[2]:5.2f} {w:7.1f} | {pa[3]:7.1f} {red:>18s}")
-        for got, ref in zip((a, y, q, w), pa):
-            within10 += abs(got / ref - 1) <= 0.10
-            within30 += abs(got / ref - 1) <= 0.30
-    print(f"{within10} of {4 * len(TABLE4)} values within ±10 %, {within30} within ±30 %")
+        cells, md = [], []
+        for i, name in enumerate(names):
+            values = np.abs(st[name])
+            w = int(np.argmax(values))
+            got, lead, ref = float(values[w]), float(values[0]), TABLE4[s][i]
+            for reading, v in (("largest", got), ("leading", lead)):
+                counts[reading][0] += abs(v / ref - 1) <= 0.10
+                counts[reading][1] += abs(v / ref - 1) <= 0.30
+            cells.append(f"{got:7.3g}@w{w + 1} ({lead:.3g}) | {ref:<6g}")
+            md.append(f"{got:.3g} (w{w + 1}) / {ref:g} ({100 * (got / ref - 1):+.0f} %)")
+        w_max = max(st["wear_number_N"])
+        red = "" if s == "passive" else f"  wear reduction {100 * (1 - w_max / base):5.1f} % | {100 * (1 - TABLE4[s][3] / 474.89):5.1f} %"
+        print(f"{s:8s} " + "   ".join(cells) + red)
+        markdown.append(f"| {s} | " + " | ".join(md) + " |")
+    for reading, (n10, n30) in counts.items():
+        print(f"{reading:8s}: {n10} of {4 * len(TABLE4)} values within ±10 %, {n30} within ±30 %")
+    print("\nas a Markdown table (the largest over the wheelsets):\n| scheme | angle of attack mrad | ΣY kN | Y/Q | "
+          "wear number N |\n|---|---|---|---|---|\n" + "\n".join(markdown))
     unsettled = []
     for s, r in zip(TABLE4, res):
         st, sp = r.metadata["steady_state"], r.metadata.get("steady_state_spread") or {}
         for name, unit in (("attack_angle_mrad", "mrad"), ("track_shift_force_kN", "kN"), ("y_over_q", ""), ("wear_number_N", "N")):
-            mean, std = abs(st[name][0]), (sp.get(name) or [0.0])[0]
+            w = int(np.argmax(np.abs(st[name])))
+            mean, std = abs(st[name][w]), (sp.get(name) or [0.0] * 4)[w]
             if std > 0.05 * max(mean, 1e-12):
-                unsettled.append(f"{s} {name}: mean {mean:.3g}, standard deviation {std:.3g} {unit}".rstrip())
+                unsettled.append(f"{s} {name} (w{w + 1}): mean {mean:.3g}, standard deviation {std:.3g} {unit}".rstrip())
     print("not settled on the arc (standard deviation over the averaging stretch above 5 % of the mean):",
           "none" if not unsettled else "\n  " + "\n  ".join(unsettled))
 

@@ -1,6 +1,8 @@
 """Long validation runs of the vehicle simulator against the paper (marked slow; run in CI).
 
-* Table 4: steady curving on R250 at 72.7 km/h, no irregularity, leading wheelset.
+* Table 4: steady curving on R250 at 72.7 km/h, no irregularity; each value the largest of the
+  four wheelsets' (the paper's reading: "the track shift forces of all wheelsets of the active
+  vehicle tend to be equal so that the maximum force is reduced from 16 to 7 kN").
 * The fault campaign with irregularity: severity ordering by back-up and the EN 14363 limits.
 """
 
@@ -17,7 +19,8 @@ from fmea.model.study import load_study
 
 from simplugins.vehicle.simulator import VehicleSimulator  # noqa: E402
 
-#: Paper Table 4, leading wheelset: attack angle [mrad], track shift force [kN], Y/Q, wear [N].
+#: Paper Table 4 (the largest over the wheelsets): attack angle [mrad], track shift force [kN],
+#: Y/Q, wear [N].
 TABLE4 = {
     "passive": (8.18, 16.33, 0.44, 474.89), "A1": (0.38, 7.27, 0.09, 43.30), "B1": (0.40, 7.64, 0.08, 45.68),
     "C1": (0.35, 7.93, 0.09, 45.88), "A2": (1.20, 12.04, 0.20, 112.48), "B2": (1.26, 12.04, 0.21, 115.60),
@@ -28,9 +31,11 @@ PASSIVE_TABLE4 = TABLE4["passive"]
 SCHEMES = list(TABLE4)
 #: What the model reaches against the 40 Table 4 values (README "The bundled vehicle
 #: simulator") with the default creep law and with FASTSIM; the issue's target is all 40
-#: within ±30 % and 20 within ±10 %.
-REACHED_WITHIN_10, REACHED_WITHIN_30 = 12, 29
-FASTSIM_REACHED_WITHIN_10, FASTSIM_REACHED_WITHIN_30 = 15, 35
+#: within ±30 % and 20 within ±10 %. Compared with the leading wheelset instead (the reading
+#: before): 12 / 29 and 15 / 35.
+REACHED_WITHIN_10, REACHED_WITHIN_30 = 21, 34
+FASTSIM_REACHED_WITHIN_10, FASTSIM_REACHED_WITHIN_30 = 25, 40
+NAMES = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
 
 
 def _steady(sim: VehicleSimulator) -> dict:
@@ -49,12 +54,15 @@ def steady_fastsim():
     return _steady(VehicleSimulator(creep="fastsim"))
 
 
-def _lead(st):
-    return (abs(st["attack_angle_mrad"][0]), abs(st["track_shift_force_kN"][0]), st["y_over_q"][0], st["wear_number_N"][0])
+def _worst(st) -> tuple[list[float], list[int]]:
+    """Each Table 4 quantity's largest steady magnitude over the wheelsets, and which wheelset
+    (0 = leading) it is."""
+    where = [int(np.argmax(np.abs(st[n]))) for n in NAMES]
+    return [abs(st[n][w]) for n, w in zip(NAMES, where)], where
 
 
 def _table4_errors(steady) -> dict[tuple[str, int], float]:
-    return {(s, i): got / want - 1.0 for s in SCHEMES for i, (got, want) in enumerate(zip(_lead(steady[s]), TABLE4[s]))}
+    return {(s, i): got / want - 1.0 for s in SCHEMES for i, (got, want) in enumerate(zip(_worst(steady[s])[0], TABLE4[s]))}
 
 
 def _assert_table4_target(steady) -> None:
@@ -65,19 +73,22 @@ def _assert_table4_target(steady) -> None:
 
 
 def _print_table4(steady, err, title: str) -> tuple[int, int]:
-    print(f"\nTable 4, leading wheelset, {title} (vehicle / paper, deviation; ~ marks a mean whose standard "
-          "deviation over the arc is above 5 % of it, the rest of the line lists them): AoA mrad | ΣY kN | Y/Q | wear N")
-    names = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
+    print(f"\nTable 4, {title} (the largest over the wheelsets, @ which one: vehicle / paper, deviation; ~ marks "
+          "a mean whose standard deviation over the arc is above 5 % of it, the rest of the line lists them): "
+          "AoA mrad | ΣY kN | Y/Q | wear N")
     for s in SCHEMES:
-        spread = [steady[s]["spread"][n][0] for n in names]
-        loose = [abs(sd) > 0.05 * abs(g) for sd, g in zip(spread, _lead(steady[s]))]
-        cells = [f"{g:7.3f}{'~' if lo else ' '}/ {w:<6} {100 * err[(s, i)]:+4.0f} %"
-                 for i, (g, w, lo) in enumerate(zip(_lead(steady[s]), TABLE4[s], loose))]
-        notes = [f"{n} ± {sd:.3g}" for n, sd, lo in zip(names, spread, loose) if lo]
+        got, where = _worst(steady[s])
+        spread = [steady[s]["spread"][n][w] for n, w in zip(NAMES, where)]
+        loose = [abs(sd) > 0.05 * abs(g) for sd, g in zip(spread, got)]
+        cells = [f"{g:7.3f}@w{wh + 1}{'~' if lo else ' '}/ {w:<6} {100 * err[(s, i)]:+4.0f} %"
+                 for i, (g, wh, w, lo) in enumerate(zip(got, where, TABLE4[s], loose))]
+        notes = [f"{n} ± {sd:.3g}" for n, sd, lo in zip(NAMES, spread, loose) if lo]
         print(f"  {s:8s}" + " | ".join(cells) + ("   (" + ", ".join(notes) + ")" if notes else ""))
     n10 = sum(abs(e) <= 0.10 for e in err.values())
     n30 = sum(abs(e) <= 0.30 for e in err.values())
-    print(f"  within ±10 %: {n10}/40, within ±30 %: {n30}/40")
+    lead = [abs(steady[s][n][0]) / TABLE4[s][i] - 1.0 for s in SCHEMES for i, n in enumerate(NAMES)]
+    print(f"  within ±10 %: {n10}/40, within ±30 %: {n30}/40 (the leading wheelset alone: "
+          f"{sum(abs(e) <= 0.10 for e in lead)} and {sum(abs(e) <= 0.30 for e in lead)})")
     return n10, n30
 
 
@@ -105,22 +116,20 @@ def test_table4_comparison(steady, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reached with physically justified parameters: the fully "
-                   "steered leading wheelsets run at S1002/60E1's flange root, where the normal-force and "
-                   "spin creep components (about 16.6 kN each) nearly cancel and lateral creep is hardly "
-                   "needed (angle of attack ~0.05 mrad, paper 0.35-0.40); the parallel-spring schemes' "
-                   "inner wheel carries Kalker's lateral creep force against the outer one (leading ΣY "
-                   "~7.4 kN, paper 11.5-12.0, whose own Y/Q and ΣY imply a lateral creep slope a third of "
-                   "Kalker's); see README (FASTSIM creep moves the angle: test_table4_target_with_fastsim)")
+@pytest.mark.xfail(strict=True, reason="not reached with the default creep law (21 of 40 within ±10 %, 34 "
+                   "within ±30 %): the fully steered schemes' angle of attack (largest 0.24-0.30 mrad, paper "
+                   "0.34-0.40) and B1/B3's Y/Q (0.108, paper 0.08) — at the flange root the saturated linear "
+                   "theory's spin force nearly cancels the normal force's lateral component, so lateral creep "
+                   "is hardly needed; FASTSIM, exact at large spin, reaches the target "
+                   "(test_table4_target_with_fastsim); see README")
 def test_table4_target(steady):
     _assert_table4_target(steady)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not reached with FASTSIM either (35 of 40 within ±30 %, 15 within "
-                   "±10 %): the parallel-spring schemes' leading ΣY stays ~7.5 kN (paper 11.5-12.0) and B1/B3's "
-                   "angle of attack is 0.27 mrad (paper 0.40); see README")
 def test_table4_target_with_fastsim(steady_fastsim):
+    """The issue's target, with Kalker's FASTSIM at every contact: all 40 values within ±30 %,
+    at least 20 within ±10 % (measured 40 and 25)."""
     _assert_table4_target(steady_fastsim)
 
 
@@ -158,19 +167,19 @@ def test_quasi_static_lateral_balance(steady):
 @pytest.mark.slow
 @pytest.mark.parametrize("scheme", ["A1", "B1", "C1", "A3", "B3", "C3"])
 def test_full_steering_schemes(steady, scheme):
-    aoa, _, _, wear = _lead(steady[scheme])
-    base = _lead(steady["passive"])[3]
+    aoa, _, _, wear = _worst(steady[scheme])[0]
+    base = _worst(steady["passive"])[0][3]
     assert aoa < 1.0
     assert 1 - wear / base >= 0.80
 
 
 @pytest.mark.slow
 def test_parallel_spring_schemes_between_passive_and_a1(steady):
-    a1 = _lead(steady["A1"])
-    base = _lead(steady["passive"])
+    a1 = _worst(steady["A1"])[0]
+    base = _worst(steady["passive"])[0]
     reductions = {}
     for s in ("A2", "B2", "C2"):
-        aoa, _, _, wear = _lead(steady[s])
+        aoa, _, _, wear = _worst(steady[s])[0]
         assert a1[0] < aoa < base[0]
         assert a1[3] < wear < base[3]
         reductions[s] = 1 - wear / base[3]
