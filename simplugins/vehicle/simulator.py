@@ -48,6 +48,7 @@ from fmea.severity.campaign.lifeline import worker_pool
 from fmea.severity.simulator import RunResult, RunSpec, Simulator
 
 from . import indicators as en
+from . import kernel
 from .faults import FaultSpec
 from .track import IrregularitySpec, curve_track, cant_for_deficiency, synthesise_irregularity, tangent_track
 from .vehicle import (
@@ -277,7 +278,6 @@ class VehicleSimulator(Simulator):
         import hashlib
         import json
 
-        from . import kernel
         from .actuator_params import EXPLICIT_LAMINAR_PRESSURE, EXPLICIT_RELIEF_GAIN, eha_params, hsa_params
 
         servos = {f"{t}{f}": dataclasses.asdict(fn(f)) for t, fn in (("HSA", hsa_params), ("EHA", eha_params)) for f in (20.0, 40.0)}
@@ -595,6 +595,7 @@ class VehicleSimulator(Simulator):
                 raise SimulationError(spec.label, f"indicator {k} is not finite")
         meta: dict[str, Any] = {
             "simulator": self.name, "version": self.version, "integrator": f"RK4, fixed step {dt * 1e3:g} ms, batched",
+            "recording": f"every {1e3 * dt * rp.record_every(dt):g} ms, {kernel.RECORDING_SCHEME}",
             "creep_law": ("Kalker linear, Shen-Hedrick-Elkins saturation" if self.creep == "she" else
                           f"Kalker FASTSIM, {self.fastsim_grid} x {self.fastsim_grid} elements per contact"),
             "steps": n_steps, "simulated_time_s": float(rec.t[-1]), "distance_m": float(s[-1]),

@@ -70,3 +70,11 @@ def test_the_recording_scheme_is_part_of_every_results_key(monkeypatch):
     before = VehicleSimulator(workers=1).fingerprint
     monkeypatch.setattr(kernel, "RECORDING_SCHEME", "point samples")
     assert VehicleSimulator(workers=1).fingerprint != before
+
+
+def test_a_result_says_how_it_was_recorded(study):
+    """Provenance for a report: every result's metadata names the record interval and the scheme."""
+    from simplugins.vehicle import kernel
+
+    result = VehicleSimulator(run_params=SHORT, workers=1).run(run_spec(study, "A1", None, "tangent"))
+    assert result.metadata["recording"] == f"every 4.5 ms, {kernel.RECORDING_SCHEME}"  # 3 steps of 1.5 ms
