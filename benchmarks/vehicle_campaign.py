@@ -296,7 +296,8 @@ def steady(creep: str = "she") -> None:
     print(f"creep law: {sim.creep}" + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep == "fastsim" else ""))
     specs = [run_spec(study, s, None, "curve", irregularity=False) for s in TABLE4]
     res = sim.run_many(specs)
-    names = ("attack_angle_mrad", "track_shift_force_kN", "y_over_q", "wear_number_N")
+    units = {"attack_angle_mrad": "mrad", "track_shift_force_kN": "kN", "y_over_q": "", "wear_number_N": "N"}
+    names = tuple(units)
     base = res[0].metadata["steady_state"]["wear_number_N"][0]
     counts = {"largest": [0, 0], "leading": [0, 0]}
     markdown = []
@@ -325,7 +326,7 @@ def steady(creep: str = "she") -> None:
     unsettled = []
     for s, r in zip(TABLE4, res):
         st, sp = r.metadata["steady_state"], r.metadata.get("steady_state_spread") or {}
-        for name, unit in (("attack_angle_mrad", "mrad"), ("track_shift_force_kN", "kN"), ("y_over_q", ""), ("wear_number_N", "N")):
+        for name, unit in units.items():
             w = int(np.argmax(np.abs(st[name])))
             mean, std = abs(st[name][w]), (sp.get(name) or [0.0] * 4)[w]
             if std > 0.05 * max(mean, 1e-12):

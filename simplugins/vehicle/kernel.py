@@ -643,6 +643,13 @@ def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step
 
 
 @_jit
+def _accumulate(mean, out, weight):
+    """``mean += weight * out`` over the recorded outputs."""
+    for i in range(RECORDED):
+        mean[i] += weight * out[i]
+
+
+@_jit
 def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, track, s0, ds, hist, lk, lk_y0, lk_dy,
                   fastsim=None):
     """Classical RK4 from rest for ``n_steps`` steps of ``k.dt``, recording the outputs every
@@ -695,26 +702,22 @@ def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, 
                     return r, OFF_TABLE, t
         if step == n_steps:
             break
-        for i in range(RECORDED):
-            mean[i] += weight * out[i]
+        _accumulate(mean, out, weight)
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k1[i]
         rhs(t + dt / 2, xs, k2, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         outputs(xs, k2, k, w, out)
-        for i in range(RECORDED):
-            mean[i] += 2.0 * weight * out[i]
+        _accumulate(mean, out, 2.0 * weight)
         for i in range(N_STATES):
             xs[i] = x[i] + dt / 2 * k2[i]
         rhs(t + dt / 2, xs, k3, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         outputs(xs, k3, k, w, out)
-        for i in range(RECORDED):
-            mean[i] += 2.0 * weight * out[i]
+        _accumulate(mean, out, 2.0 * weight)
         for i in range(N_STATES):
             xs[i] = x[i] + dt * k3[i]
         rhs(t + dt, xs, k4, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
         outputs(xs, k4, k, w, out)
-        for i in range(RECORDED):
-            mean[i] += weight * out[i]
+        _accumulate(mean, out, weight)
         for i in range(N_STATES):
             x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
     return r, OK, n_steps * dt
