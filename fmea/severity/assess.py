@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
 from fmea.errors import FmeaInputError, SimulationError
-from fmea.severity.plan import RowKey, row_keys, run_spec, system_graph
+from fmea.severity.plan import RowKey, row_keys, spec_maker, system_graph
 from fmea.severity.en14363 import RecordEstimate
 from fmea.severity.factor import (RANKED_INDICATORS, RUN_LIMITS, SeverityAssessment, assess_severity,
                                   indicator_limits, run_limit)
@@ -128,14 +128,16 @@ def plan_rows(
     wanted: dict[str, RunSpec] = {}
     pairs: dict[RowKey, tuple[list[str], list[str] | None]] = {}
 
+    make = spec_maker(g)
+
     def faulty_spec(key: RowKey, seed: int) -> RunSpec:
-        spec = run_spec(g, key[0], key[1], key[2], seed)
+        spec = make(key[0], key[1], key[2], seed)
         if failure_overrides:
             spec = replace(spec, failure_data={**spec.failure_data, **failure_overrides})
         return spec
 
     planned = {key: ([faulty_spec(key, seed) for seed in seeds],
-                     [run_spec(g, key[0], None, key[2], seed) for seed in seeds]) for key in keys}
+                     [make(key[0], None, key[2], seed) for seed in seeds]) for key in keys}
     sim.check_campaign([s for faulty, reference in planned.values() for s in (*faulty, *reference)])
     by_record: list[list[RunSpec]] = [[] for _ in seeds]
     for key, (faulty, reference) in planned.items():

@@ -8,7 +8,7 @@ in. Each faulty run needs the fault-free run of the same scheme and condition as
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable
+from typing import TYPE_CHECKING, Any, Iterable
 
 import networkx as nx
 
@@ -43,6 +43,30 @@ def run_spec(study_or_graph: "Study | nx.DiGraph", scheme: str, failure: str | N
                    failure_data=S.failure_data(g, failure, scheme) if failure is not None else {}, options=options or {})
 
 
+def spec_maker(study_or_graph: "Study | nx.DiGraph"):
+    """:func:`run_spec` for many runs of one graph: each scheme's, condition's and failure's
+    data are read from the graph once (a campaign of N records asks for each N times; every
+    spec still gets its own copy, ``RunSpec.__post_init__``)."""
+    g = system_graph(study_or_graph)
+    schemes: dict[str, Any] = {}
+    conditions: dict[str, Any] = {}
+    failures: dict[tuple[str, str], Any] = {}
+
+    def make(scheme: str, failure: str | None, condition: str, seed: int = 0, irregularity: bool = True,
+             options: dict | None = None) -> RunSpec:
+        if scheme not in schemes:
+            schemes[scheme] = S.scheme_data(g, scheme)
+        if condition not in conditions:
+            conditions[condition] = S.condition_data(g, condition)
+        if failure is not None and (failure, scheme) not in failures:
+            failures[failure, scheme] = S.failure_data(g, failure, scheme)
+        return RunSpec(scheme=scheme, condition=condition, failure=failure, seed=seed, irregularity=irregularity,
+                       scheme_data=schemes[scheme], condition_data=conditions[condition],
+                       failure_data=failures[failure, scheme] if failure is not None else {}, options=options or {})
+
+    return make
+
+
 def plan_runs(study_or_graph: "Study | nx.DiGraph", keys: Iterable[RowKey] | None = None, seeds: Iterable[int] = (0,),
               irregularity: bool = True, options: dict | None = None) -> list[RunSpec]:
     """Every run the rows need — faulty runs and their fault-free references — each once."""
@@ -50,9 +74,10 @@ def plan_runs(study_or_graph: "Study | nx.DiGraph", keys: Iterable[RowKey] | Non
     keys = list(S.row_keys(g) if keys is None else keys)
     seeds = list(seeds)
     seen: dict[str, RunSpec] = {}
+    make = spec_maker(g)
     for scheme, failure, condition in keys:
         for seed in seeds:
             for f in (None, failure):
-                spec = run_spec(g, scheme, f, condition, seed, irregularity, options)
+                spec = make(scheme, f, condition, seed, irregularity, options)
                 seen.setdefault(spec.key(), spec)
     return list(seen.values())

@@ -20,7 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from dataclasses import fields as dataclass_fields
 from importlib import metadata
 from pathlib import Path
@@ -36,6 +36,16 @@ INDICATOR_Y_OVER_Q = "y_over_q"
 INDICATOR_TRACK_SHIFT = "track_shift_force_kN"
 INDICATOR_ATTACK_ANGLE = "attack_angle_mrad"
 INDICATOR_WEAR = "wear_number_N"
+
+
+def _copy(value: Any) -> Any:
+    """A deep copy of plain data (dicts, lists, scalars), as :func:`dataclasses.asdict` would
+    make it but without its per-value dispatch (most of a campaign's bookkeeping)."""
+    if isinstance(value, dict):
+        return {k: _copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_copy(v) for v in value]
+    return value
 
 
 def _plain(value: Any, where: str) -> Any:
@@ -73,8 +83,8 @@ class RunSpec:
         return f"{self.scheme} / {self.failure or 'fault-free'} / {self.condition} / seed {self.seed}"
 
     def to_dict(self) -> dict[str, Any]:
-        """The spec as a JSON-able dict."""
-        return asdict(self)
+        """The spec as a JSON-able dict (a copy: the fields are plain data, ``__post_init__``)."""
+        return {f.name: _copy(getattr(self, f.name)) for f in dataclass_fields(self)}
 
     def to_json(self) -> str:
         """The spec as canonical JSON (sorted keys), the form external programs read."""

@@ -20,7 +20,6 @@ simulated, cached and failed runs and the wall time.
 
 from __future__ import annotations
 
-import copy
 import math
 import os
 import pickle
@@ -369,10 +368,10 @@ def run_campaign(
 def _as_run(result: RunResult, spec: RunSpec) -> RunResult:
     """``result`` as the result of ``spec``, an equal run (a copy; ``metadata["same_run_as"]``
     names the run that was simulated)."""
-    data = result.to_dict()
-    data["spec"] = spec.to_dict()
-    data["metadata"] = {**data["metadata"], "same_run_as": result.metadata.get("same_run_as", result.spec.label)}
-    return RunResult.from_dict(copy.deepcopy(data))
+    # RunResult copies its plain data (``__post_init__``): nothing is shared with ``result``
+    metadata = {**result.metadata, "same_run_as": result.metadata.get("same_run_as", result.spec.label)}
+    return RunResult(spec=spec, indicators=result.indicators, ranks=dict(result.ranks),
+                     time_series=result.time_series, metadata=metadata)
 
 
 def _simulate_once(todo: list[tuple[str, RunSpec]], live: Simulator, state: _Campaign) -> list[tuple[str, RunSpec]]:
