@@ -5,8 +5,8 @@
     python benchmarks/vehicle_campaign.py --steady        # Table 4 steady curving figures
     python benchmarks/vehicle_campaign.py --no-bench --records 20  # EN 14363 20-record campaign
     python benchmarks/vehicle_campaign.py --targets [--against OLD_TREE] [--repeats N] [--with-records]
-    python benchmarks/vehicle_campaign.py --no-bench --step-study 1,1.5,2,3  # indicators against the RK4 step
-    python benchmarks/vehicle_campaign.py --no-bench --rank-step-study 2/1.5,1/1.5,3/1.5,2/1 --records 20
+    python benchmarks/vehicle_campaign.py --no-bench --step-study 1,1.5,2,tol=0.05  # indicators against the integrator
+    python benchmarks/vehicle_campaign.py --no-bench --rank-step-study 1/0.75,2/1.5,tol=0.05 --records 20
 
 ``--targets`` times the commands a user runs, each in a fresh interpreter with a fresh results
 store — ``fmea rpn --severity vehicle`` on the paper study (target ≤ 8 s wall) and, with
@@ -17,14 +17,18 @@ alternately with this tree, N times each, prints the before/after ratios of wall
 time (user + sys of the child) measured in the same run, and checks that both print the same
 worksheet to the last digit.
 
-``--step-study MS,...`` simulates a few of the paper's runs (curve and tangent, two seeds) at each
-RK4 step [ms] (both ``dt`` and ``dt_fast`` of ``RunParams``) and prints each run's largest
-indicators and their deviation from the first step's: how far the results depend on the step.
+An integrator setting is ``MS`` (fixed RK4 steps of MS ms), ``CURVE/TANGENT`` (fixed steps, ``dt``
+below ``fast_speed`` — the curve runs — / ``dt_fast``, the tangent runs) or ``tol=R`` (adaptive steps
+with tolerance R; ``tol=0.05`` is the default integrator).
 
-``--rank-step-study CURVE/TANGENT,...`` rates the whole worksheet (``--records N`` records, default 1)
-once per pair of RK4 steps [ms] — ``dt`` (below ``fast_speed``: the curve runs) / ``dt_fast`` (the
-tangent runs) — and prints, against the first pair, every row whose severity rank differs and the
-count: whether the step changes what the FMEA concludes, not only the indicators.
+``--step-study SETTING,...`` simulates a few of the paper's runs (curve and tangent, two seeds) with
+each setting and prints each run's largest indicators and their deviation from the first
+setting's: how far the results depend on the integrator.
+
+``--rank-step-study SETTING,...`` rates the whole worksheet (``--records N`` records, default 1) once
+per setting and prints, against the first, every row whose severity rank differs and the count
+— whether the integrator changes what the FMEA concludes — and for each ranked indicator the
+median, 90th percentile and largest relative deviation of its rated value over the rows.
 
 The full campaign is the paper's: every scheme x failure case x condition of Table 6 plus
 the fault-free reference run of each scheme and condition (and the passive vehicle), ORE B176
@@ -341,61 +345,97 @@ STEP_CASES = (("C1", "max-force-all", "tangent"), ("B1", "zero-force-all", "tang
               ("A2", "max-force-one", "curve"), ("C2", "zero-force-all", "curve"), ("A1", "inverse-one", "curve"))
 
 
-def step_study(steps_ms: list[float], seeds: tuple[int, ...] = (0, 1)) -> None:
-    """Each run of :data:`STEP_CASES` at every RK4 step of ``steps_ms`` [ms]: its largest
-    (Y/Q)max, (ΣY)max, angle of attack, wear number and bogie r.m.s. over the wheelsets, and
-    their deviation from the first step's."""
-    from dataclasses import replace as dc_replace
-
+def step_study(items: list[str], seeds: tuple[int, ...] = (0, 1)) -> None:
+    """Each run of :data:`STEP_CASES` with every integrator setting of ``items`` (see
+    :func:`_integrator`): its largest (Y/Q)max, (ΣY)max, angle of attack, wear number and bogie
+    r.m.s. over the wheelsets, and their deviation from the first setting's."""
     from fmea.errors import SimulationError
 
     study = load_study()
     keys = ("y_over_q", "track_shift_force_kN", "attack_angle_mrad", "wear_number_N",
             "bogie_lateral_acceleration_rms_m_per_s2")
-    print("run / step: Y/Q | ΣY kN | AoA mrad | wear N | bogie r.m.s. m/s² (largest over the wheelsets; % from the first step)")
+    print("run / integrator: Y/Q | ΣY kN | AoA mrad | wear N | bogie r.m.s. m/s² (largest over the wheelsets; % from "
+          "the first setting)")
     for case in STEP_CASES:
         for seed in seeds:
             spec = run_spec(study, *case, seed=seed)
             base = None
-            for ms in steps_ms:
-                rp = dc_replace(RunParams(), dt=ms * 1e-3, dt_fast=ms * 1e-3)
+            for item in items:
+                label, rp = _integrator(item)
                 try:
                     res = VehicleSimulator(run_params=rp, workers=1).run(spec)
                 except SimulationError as exc:
-                    print(f"{spec.label:45s} {ms:4g} ms: {exc.message[:80]}")
+                    print(f"{spec.label:45s} {label}: {exc.message[:80]}")
                     continue
                 vals = [max(res.indicators[k]) for k in keys]
                 base = base or vals
-                print(f"{spec.label:45s} {ms:4g} ms: " + " | ".join(f"{v:8.4g} ({100 * (v / b - 1):+6.1f} %)"
-                                                                      for v, b in zip(vals, base)))
+                print(f"{spec.label:45s} {label}: " + " | ".join(f"{v:8.4g} ({100 * (v / b - 1):+6.1f} %)"
+                                                                   for v, b in zip(vals, base)))
 
 
-def rank_step_study(pairs_ms: list[tuple[float, float]], records: int) -> None:
-    """The worksheet's severity ranks at each (curve, tangent) RK4 step pair [ms] of ``pairs_ms``
-    over ``records`` records, each against the first pair's (see the module docstring)."""
+def _integrator(item: str) -> tuple[str, RunParams]:
+    """A label and the run parameters of one integrator setting: ``CURVE/TANGENT`` fixed RK4
+    steps [ms] (``dt`` below ``fast_speed``, the curve runs / ``dt_fast``, the tangent runs), ``MS``
+    fixed steps of MS in both, or ``tol=R`` adaptive steps with tolerance R (the default
+    ``RunParams().rtol`` is the default integrator)."""
     from dataclasses import replace as dc_replace
+
+    item = item.strip()
+    if item.startswith("tol="):
+        rtol = float(item[4:])
+        if not 0 < rtol < 1:
+            raise ValueError(item)
+        return f"adaptive, tol {rtol:g}", dc_replace(RunParams(), rtol=rtol)
+    steps = [float(x) for x in item.split("/")]
+    if len(steps) == 1:
+        steps *= 2
+    if len(steps) != 2 or not all(0 < x < 10 for x in steps):
+        raise ValueError(item)
+    return (f"fixed, curve {steps[0]:g} ms / tangent {steps[1]:g} ms",
+            dc_replace(RunParams(), dt=steps[0] * 1e-3, dt_fast=steps[1] * 1e-3, rtol=0.0))
+
+
+def rank_step_study(items: list[str], records: int) -> None:
+    """The worksheet's severity ranks for each integrator setting of ``items`` (see
+    :func:`_integrator`) over ``records`` records, each against the first setting's: the rows
+    whose rank differs, and how far the ranked indicators' values move (median, 90th
+    percentile and largest relative deviation over the rows)."""
+    import numpy as np
 
     from fmea.severity.assess import campaign_runner
 
     study = load_study()
     first: dict | None = None
-    for curve_ms, tangent_ms in pairs_ms:
-        rp = dc_replace(RunParams(), dt=curve_ms * 1e-3, dt_fast=tangent_ms * 1e-3)
+    for item in items:
+        label, rp = _integrator(item)
         sim = VehicleSimulator(run_params=rp)
         source = SeveritySource(sim, f"simulator {sim.name} {sim.version}", sim.name)
         t0 = time.perf_counter()
         assessed = assess_rows(study, source, run=campaign_runner(source, executor="serial"), records=records)
         wall = time.perf_counter() - t0
         sim.close()
-        ranks = {k: a.rank for k, a in assessed.items() if a is not None}
-        label = f"curve {curve_ms:g} ms / tangent {tangent_ms:g} ms"
+        rated = {k: a for k, a in assessed.items() if a is not None}
         if first is None:
-            first = ranks
-            print(f"{label}: {len(ranks)} rows rated over {records} record(s) in {wall:.0f} s wall (the reference)")
+            first = rated
+            print(f"{label}: {len(rated)} rows rated over {records} record(s) in {wall:.0f} s wall (the reference)")
             continue
-        differ = sorted(k for k in ranks if ranks[k] != first.get(k))
-        print(f"{label}: {len(differ)} of {len(ranks)} severity ranks differ from the reference "
-              f"({wall:.0f} s wall)" + "".join(f"\n  {' / '.join(k)}: {first.get(k)} -> {ranks[k]}" for k in differ))
+        differ = sorted(k for k in rated if k in first and rated[k].rank != first[k].rank)
+        print(f"{label}: {len(differ)} of {len(rated)} severity ranks differ from the reference ({wall:.0f} s wall)"
+              + "".join(f"\n  {' / '.join(k)}: {first[k].rank} -> {rated[k].rank}" for k in differ))
+        for j, ref_ind in enumerate(next(iter(first.values())).indicators):
+            dev = []
+            for k, a in rated.items():
+                if k in first and j < len(a.indicators):
+                    x, y = first[k].indicators[j].value, a.indicators[j].value
+                    dev.append((abs(y - x) / max(abs(x), 1e-12), k, x, y))
+            if not dev:
+                continue
+            dev.sort(key=lambda d: -d[0])
+            rel = np.array([d[0] for d in dev]) * 100
+            worst = dev[0]
+            print(f"  {ref_ind.indicator}: deviation median {np.median(rel):.2f} %, 90th percentile "
+                  f"{np.percentile(rel, 90):.2f} %, largest {rel[0]:.1f} % ({' / '.join(worst[1])}: "
+                  f"{worst[2]:.4g} -> {worst[3]:.4g})")
 
 
 TARGETS_S = {"paper campaign": 8.0, "records 20": 60.0}
@@ -472,23 +512,28 @@ def main() -> int:
                     help="with --targets: also time an earlier checkout, alternately, and print the ratios")
     ap.add_argument("--repeats", type=int, default=1, metavar="N", help="with --targets: runs of each tree")
     ap.add_argument("--with-records", action="store_true", help="with --targets: also the 20-record campaign")
-    ap.add_argument("--step-study", default=None, metavar="MS,...",
-                    help="simulate a few runs at each RK4 step [ms] and print how the indicators move")
-    ap.add_argument("--rank-step-study", default=None, metavar="CURVE/TANGENT,...",
-                    help="rate the worksheet (over --records N records) at each pair of RK4 steps [ms] and print "
-                         "the rows whose severity rank differs from the first pair's")
+    ap.add_argument("--step-study", default=None, metavar="SETTING,...",
+                    help="simulate a few runs with each integrator setting (fixed steps MS or CURVE_MS/TANGENT_MS, "
+                         "or tol=R adaptive) and print how the indicators move")
+    ap.add_argument("--rank-step-study", default=None, metavar="SETTING,...",
+                    help="rate the worksheet (over --records N records) with each integrator setting (fixed steps "
+                         "CURVE_MS/TANGENT_MS, or tol=R adaptive) and print the rows whose severity rank differs "
+                         "from the first setting's and how far the ranked indicators move")
     args = ap.parse_args()
-    if args.rank_step_study:
+    for option, value in (("--rank-step-study", args.rank_step_study), ("--step-study", args.step_study)):
+        if value is None:
+            continue
+        items = value.split(",")
         try:
-            pairs = [tuple(float(x) for x in item.split("/")) for item in args.rank_step_study.split(",")]
-        except ValueError:
-            ap.error("--rank-step-study: expected CURVE_MS/TANGENT_MS pairs, e.g. 2/1.5,1/1.5")
-        if any(len(p) != 2 or not all(0 < x < 10 for x in p) for p in pairs):
-            ap.error("--rank-step-study: expected CURVE_MS/TANGENT_MS pairs of steps between 0 and 10 ms, e.g. 2/1.5,1/1.5")
-        rank_step_study(pairs, max(args.records, 1))
-        return 0
-    if args.step_study:
-        step_study([float(v) for v in args.step_study.split(",")])
+            for item in items:
+                _integrator(item)
+        except ValueError as exc:
+            ap.error(f"{option}: {exc}: expected fixed steps CURVE_MS/TANGENT_MS or MS (between 0 and 10 ms) or "
+                     "tol=R (adaptive, 0 < R < 1), e.g. 1/0.75,2/1.5,tol=0.05")
+        if option == "--rank-step-study":
+            rank_step_study(items, max(args.records, 1))
+        else:
+            step_study(items)
         return 0
     if args.targets:
         targets(args.against, args.repeats, args.with_records)

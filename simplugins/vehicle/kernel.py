@@ -42,7 +42,7 @@ PARAM_NAMES = (
     "m_w", "I_wz", "m_b", "I_bz", "I_bx", "m_c", "I_cz", "I_cx",
     "k_py", "k_px", "k_pz", "c_px", "c_pz", "a_long", "d_p", "h_bogie", "preload_p", "mu",
     "h_sec", "h_body", "k_air", "c_sy", "bump_gap", "k_bump", "d_yd", "k_yds", "f_blow", "c_yd", "c_yd_blown",
-    "d_sec", "preload_s", "k_az", "c_sz", "k_arb", "r0", "b0", "G", "g", "omega_f", "ab", "dt", "k_bushing",
+    "d_sec", "preload_s", "k_az", "c_sz", "k_arb", "r0", "b0", "G", "g", "omega_f", "ab", "t_relax", "k_bushing",
     "ws_off0", "ws_off1", "ws_off2", "ws_off3", "bg_off0", "bg_off1", "body_off",
 )
 #: Per-run scalars: speed [m/s], leading-wheelset start [m], fault window [m], tangent sign,
@@ -65,15 +65,17 @@ OUT_SIZE = 71
 N_STATES = 72
 #: How :func:`integrate_run` records, part of every result's key: change it with the scheme, so
 #: that a results store does not hand back signals recorded the earlier way (point samples).
-RECORDING_SCHEME = "interval means, RK4 stage weights"
+RECORDING_SCHEME = "interval means, RK4 stage weights, a step across a record boundary split by its stages' quadratic"
 #: Divergence codes returned by :func:`integrate_run`.
-OK, NON_FINITE, OFF_TABLE = 0, 1, 2
+OK, NON_FINITE, OFF_TABLE, STEP_UNDERFLOW, STEP_LIMIT = 0, 1, 2, 3, 4
 
 
-def pack_params(p, ctrl, r0: float, b0: float, shear_modulus: float, gravity: float, dt: float,
+def pack_params(p, ctrl, r0: float, b0: float, shear_modulus: float, gravity: float, t_relax: float,
                 k_bushing: float) -> tuple:
     """The scalar parameter tuple of :data:`PARAM_NAMES` from :class:`~.vehicle_params.VehicleParams`
-    ``p`` and :class:`~.vehicle_params.ControlParams` ``ctrl``."""
+    ``p`` and :class:`~.vehicle_params.ControlParams` ``ctrl``; ``t_relax`` [s] the time
+    constant at which a non-working actuator's oil-column end follows its box (a numerical
+    device: it carries no force)."""
     ws, bg = p.wheelset_offsets, p.bogie_offsets
     vals = dict(
         m_w=p.m_wheelset, I_wz=p.I_wheelset_z, m_b=p.m_bogie, I_bz=p.I_bogie_z, I_bx=p.I_bogie_x, m_c=p.m_body,
@@ -84,7 +86,7 @@ def pack_params(p, ctrl, r0: float, b0: float, shear_modulus: float, gravity: fl
         k_yds=p.k_yaw_damper_series, f_blow=p.yaw_damper_blow_off_force, c_yd=p.c_yaw_damper,
         c_yd_blown=p.c_yaw_damper_blown, d_sec=p.d_secondary, preload_s=p.secondary_preload, k_az=p.k_air_z,
         c_sz=p.c_secondary_z, k_arb=p.k_anti_roll, r0=r0, b0=b0, G=shear_modulus, g=gravity,
-        omega_f=2 * math.pi * ctrl.filter_cutoff_hz, ab=ctrl.half_actuator_spacing * ctrl.half_wheelbase, dt=dt,
+        omega_f=2 * math.pi * ctrl.filter_cutoff_hz, ab=ctrl.half_actuator_spacing * ctrl.half_wheelbase, t_relax=t_relax,
         k_bushing=k_bushing, ws_off0=-ws[0], ws_off1=-ws[1], ws_off2=-ws[2], ws_off3=-ws[3], bg_off0=-bg[0],
         bg_off1=-bg[1], body_off=-p.body_offset,
     )
@@ -346,7 +348,7 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
     Fy8[:] = 0.0
     (m_w, I_wz, m_b, I_bz, I_bx, m_c, I_cz, I_cx, k_py, k_px, k_pz, c_px, c_pz, a_long, d_p, h_bogie, preload_p,
      mu, h_sec, h_body, k_air, c_sy, bump_gap, k_bump, d_yd, k_yds, f_blow, c_yd, c_yd_blown, d_sec, preload_s,
-     k_az, c_sz, k_arb, r0, b0, G, g, omega_f, ab, dt, k_bushing, wo0, wo1, wo2, wo3, bo0, bo1, body_off) = k
+     k_az, c_sz, k_arb, r0, b0, G, g, omega_f, ab, t_relax, k_bushing, wo0, wo1, wo2, wo3, bo0, bo1, body_off) = k
     V = run[0]
     s_lead = run[1] + V * t
     ws_off = (wo0, wo1, wo2, wo3)
@@ -436,7 +438,7 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
             else:
                 override = -side * run[4]
         dL, dinn, dint, Fa = actuator_box(box[_SV:], j, x[42 + j], x[50 + j], x[58 + j], d[j], dd, xref_eff, override,
-                                          working, k_bushing, box[3, j], dt)
+                                          working, k_bushing, box[3, j], t_relax)
         dxs_act[0, j], dxs_act[1, j], dxs_act[2, j] = dL, dinn, dint
         F_act[j] = Fa
         F_away = Fa - (box[0, j] + box[1, j]) * d[j] - c_px * dd
@@ -650,74 +652,189 @@ def _accumulate(mean, out, weight):
 
 
 @_jit
-def integrate_run(n_steps, record_every, y_lim, rec, t_rec, k, run, box, delay, track, s0, ds, hist, lk, lk_y0, lk_dy,
-                  fastsim=None):
-    """Classical RK4 from rest for ``n_steps`` steps of ``k.dt``, recording the outputs every
-    ``record_every`` steps into ``rec`` (n_rec, :data:`RECORDED`) and ``t_rec``; ``fastsim``
-    as :func:`rhs`. Stops at the
-    first recorded sample with a non-finite state or a wheelset beyond ``y_lim`` (off the
-    contact table: flange climbing). Returns ``(samples recorded, status, time [s])`` with
-    status :data:`OK`, :data:`NON_FINITE` or :data:`OFF_TABLE`.
+def _record_integral(acc, h, T, o1, o2, o3, o4, theta0, theta1):
+    """``acc += h / T * ∫ o dθ`` (a step of ``h`` [s] in a record interval of ``T`` [s]) over ``[theta0, theta1]`` of one RK4 step (θ in step units):
+    a step wholly inside a record interval by RK4's own weights (1, 2, 2, 1)/6 on the four
+    stage outputs; a piece of a step (a record boundary inside it) by the quadratic through the
+    outputs at the step's start, middle ((o2 + o3) / 2) and end stage, whose integral over the
+    whole step is the same weights (Simpson's rule) — so each step's impulse is split between
+    the two records, never lost or counted twice."""
+    if theta0 == 0.0 and theta1 == 1.0:
+        w = h / 6.0 / T
+        _accumulate(acc, o1, w)
+        _accumulate(acc, o2, 2.0 * w)
+        _accumulate(acc, o3, 2.0 * w)
+        _accumulate(acc, o4, w)
+        return
+    a2 = theta1 * theta1 - theta0 * theta0
+    a3 = theta1 * a2 + theta0 * theta0 * (theta1 - theta0)  # θ1³ - θ0³
+    d1 = theta1 - theta0
+    scale = h / T
+    for i in range(RECORDED):
+        om = 0.5 * (o2[i] + o3[i])
+        b = -3.0 * o1[i] + 4.0 * om - o4[i]
+        c = 2.0 * o1[i] - 4.0 * om + 2.0 * o4[i]
+        acc[i] += scale * (o1[i] * d1 + b * a2 / 2.0 + c * a3 / 3.0)
+
+
+@_jit
+def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y_lim, rec, t_rec, stats, k, run, box,
+                  delay, track, s0, ds, hist, lk, lk_y0, lk_dy, fastsim=None):
+    """Classical RK4 from rest over ``n_steps * dt`` [s], recording the outputs every
+    ``record_every * dt`` into ``rec`` (n_rec, :data:`RECORDED`) and ``t_rec``; ``fastsim`` as
+    :func:`rhs`. ``dt`` [s] is also the grid of the steering's precedence delay line ``hist``
+    (``delay`` in its steps).
+
+    ``rtol`` <= 0: fixed steps of ``dt``. ``rtol`` > 0: adaptive steps. The local error
+    estimate is the difference between RK4 and the third-order solution embedded in the same
+    stages and the next step's first one, ``h/6 (k4 - f(t+h, x_new))`` (weights 1/6, 1/3,
+    1/3, 0, 1/6: third order; no extra evaluation). Per state over ``rtol * (scale + |x|)``
+    (``scale`` [state units]; 0 leaves a state unchecked) it must be <= 1 in every checked
+    state, or the step is taken again, ``h * max(0.2, 0.9 err^-1/4)``. After an accepted step
+    the next is ``h * 0.9 err^-0.175 err_prev^0.1`` (Gustafsson's PI control, which steadies
+    a step held at a stability limit), at most twice the last (once after a rejection) and
+    ``h_max`` [s]. A flange impact or a fault's onset shortens the steps around it; quiet
+    track lengthens them to the stability limit of the stiffest mode.
 
     Sample ``r`` > 0 is the mean of each output over the record interval that ends at
-    ``t_rec[r]`` (sample 0 the value at rest): the outputs of the four stages integrated with
-    RK4's own weights, as the state is. A point sample every few steps aliases a flange impact
-    — a Hertzian contact force of some hundred kN for about a millisecond — into the recorded
-    band: a sample that lands on the impact carries all of it, the next one none, so the
-    low-passed force depended on where the samples fell (the step, the seed). The interval
-    mean keeps each impact's impulse, as a measuring chain's anti-aliasing filter does, and
-    attenuates a 20 Hz component (EN 14363's low-pass corner) by (2π 20 Hz T)² / 24 = 0.1 %
-    at T = 4 ms."""
-    dt = k[40]
+    ``t_rec[r]`` (sample 0 the value at rest), integrated with the stages' outputs
+    (:func:`_record_integral`). A point sample every few steps aliases a flange impact — a
+    Hertzian contact force of some hundred kN for about a millisecond — into the recorded
+    band; the interval mean keeps each impact's impulse, as a measuring chain's anti-aliasing
+    filter does, and attenuates a 20 Hz component (EN 14363's low-pass corner) by
+    (π 20 Hz T)² / 6 = 1.1 % at T = 4 ms (the mean's sinc response).
+
+    Stops at the first step with a non-finite state or a wheelset beyond ``y_lim`` (off the
+    contact table: flange climbing), at a step shorter than ``dt`` / 1000, or after
+    ``max_attempts`` steps (accepted and rejected: a bound on the run's cost). Returns
+    ``(samples recorded, status, time [s])`` with status :data:`OK`, :data:`NON_FINITE`,
+    :data:`OFF_TABLE`, :data:`STEP_UNDERFLOW` or :data:`STEP_LIMIT`; ``stats`` gets (accepted steps, rejected
+    steps, right-hand sides evaluated, shortest and longest accepted step [s])."""
+    adaptive = rtol > 0.0
+    n_rec = n_steps // record_every + 1
+    T = record_every * dt
     x = np.zeros(N_STATES)
     xs = np.empty(N_STATES)
+    xn = np.empty(N_STATES)
     k1 = np.empty(N_STATES)
     k2 = np.empty(N_STATES)
     k3 = np.empty(N_STATES)
     k4 = np.empty(N_STATES)
-    out = np.empty(OUT_SIZE)
-    mean = np.zeros(RECORDED)  # the outputs integrated over the current record interval
-    weight = dt / 6.0 / (record_every * dt)  # RK4's stage weight dt/6, over the interval's length
+    k5 = np.empty(N_STATES)
+    o1 = np.empty(OUT_SIZE)
+    o2 = np.empty(OUT_SIZE)
+    o3 = np.empty(OUT_SIZE)
+    o4 = np.empty(OUT_SIZE)
+    o5 = np.empty(OUT_SIZE)
+    mean = np.zeros(RECORDED)  # the outputs integrated over the current record interval / T
     w = scratch()
-    r = 0
-    for step in range(n_steps + 1):
-        t = step * dt
-        hist[step] = x[70]
-        rhs(t, x, k1, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
-        outputs(x, k1, k, w, out)
-        if step % record_every == 0:
-            for i in range(RECORDED):
-                rec[r, i] = out[i] if step == 0 else mean[i]
-                mean[i] = 0.0
-            t_rec[r] = t
-            r += 1
-            finite = True
+    n_hist = hist.shape[0]
+    hist[0] = 0.0
+    rhs(0.0, x, k1, k, run, box, delay, track, s0, ds, hist, 0, lk, lk_y0, lk_dy, w, fastsim)
+    outputs(x, k1, k, w, o1)
+    for i in range(RECORDED):
+        rec[0, i] = o1[i]
+    t_rec[0] = 0.0
+    n_eval = 1
+    n_acc = 0
+    n_rej = 0
+    h_lo = math.inf
+    h_hi = 0.0
+    p = 0.0  # time in steps of dt
+    n = 0  # fixed steps taken
+    r = 1  # the record being integrated
+    h = dt
+    err_prev = 1.0
+    rejected = False
+    while r < n_rec:
+        if n_acc + n_rej >= max_attempts:
+            stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+            return r, STEP_LIMIT, p * dt
+        if not adaptive:
+            h = dt
+        step = int(p)  # the delay line's index at the step's start
+        t = p * dt
+        for i in range(N_STATES):
+            xs[i] = x[i] + h / 2 * k1[i]
+        rhs(t + h / 2, xs, k2, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k2, k, w, o2)
+        for i in range(N_STATES):
+            xs[i] = x[i] + h / 2 * k2[i]
+        rhs(t + h / 2, xs, k3, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k3, k, w, o3)
+        for i in range(N_STATES):
+            xs[i] = x[i] + h * k3[i]
+        rhs(t + h, xs, k4, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xs, k4, k, w, o4)
+        for i in range(N_STATES):
+            xn[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+        p_new = float(n + 1) if not adaptive else p + h / dt
+        # the delay line at its grid points within the step (linear in time)
+        lo = int(p) + 1
+        hi = min(int(p_new), n_hist - 1)
+        for g in range(lo, hi + 1):
+            hist[g] = xn[70] if g == p_new else x[70] + (xn[70] - x[70]) * ((g - p) / (p_new - p))
+        rhs(p_new * dt, xn, k5, k, run, box, delay, track, s0, ds, hist, int(p_new), lk, lk_y0, lk_dy, w, fastsim)
+        outputs(xn, k5, k, w, o5)
+        n_eval += 4
+        err = 0.0
+        if adaptive:
             for i in range(N_STATES):
-                if not math.isfinite(x[i]):
-                    finite = False
-            if not finite:
-                return r, NON_FINITE, t
-            for i in range(4):
-                if abs(out[38 + i]) > y_lim:
-                    return r, OFF_TABLE, t
-        if step == n_steps:
-            break
-        _accumulate(mean, out, weight)
+                if scale[i] > 0.0:
+                    e = abs(h / 6.0 * (k4[i] - k5[i])) / (rtol * (scale[i] + abs(xn[i])))
+                    if e > err:
+                        err = e
+            if not err <= 1.0:  # (a NaN is rejected too)
+                n_rej += 1
+                rejected = True
+                if not math.isfinite(err):
+                    h *= 0.2
+                else:
+                    h *= max(0.2, 0.9 * err ** -0.25)
+                if h < dt * 1e-3:
+                    stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+                    return r, STEP_UNDERFLOW, t
+                continue
+        # accepted: the step's outputs into the record(s) it spans
+        n_acc += 1
+        h_lo = min(h_lo, h)
+        h_hi = max(h_hi, h)
+        theta0 = 0.0
+        while r < n_rec:
+            p_b = float(r * record_every)
+            if p_b > p_new:
+                break
+            theta = 1.0 if p_b == p_new else (p_b - p) / (p_new - p)
+            _record_integral(mean, h, T, o1, o2, o3, o4, theta0, theta)
+            for i in range(RECORDED):
+                rec[r, i] = mean[i]
+                mean[i] = 0.0
+            t_rec[r] = p_b * dt
+            theta0 = theta
+            r += 1
+        if theta0 < 1.0:
+            _record_integral(mean, h, T, o1, o2, o3, o4, theta0, 1.0)
+        x, xn = xn, x
+        k1, k5 = k5, k1
+        o1, o5 = o5, o1
+        p = p_new
+        n += 1
+        finite = True
         for i in range(N_STATES):
-            xs[i] = x[i] + dt / 2 * k1[i]
-        rhs(t + dt / 2, xs, k2, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
-        outputs(xs, k2, k, w, out)
-        _accumulate(mean, out, 2.0 * weight)
-        for i in range(N_STATES):
-            xs[i] = x[i] + dt / 2 * k2[i]
-        rhs(t + dt / 2, xs, k3, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
-        outputs(xs, k3, k, w, out)
-        _accumulate(mean, out, 2.0 * weight)
-        for i in range(N_STATES):
-            xs[i] = x[i] + dt * k3[i]
-        rhs(t + dt, xs, k4, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_dy, w, fastsim)
-        outputs(xs, k4, k, w, out)
-        _accumulate(mean, out, weight)
-        for i in range(N_STATES):
-            x[i] = x[i] + dt / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
-    return r, OK, n_steps * dt
+            if not math.isfinite(x[i]):
+                finite = False
+        if not finite:
+            stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+            return r, NON_FINITE, p * dt
+        for i in range(4):
+            if abs(o1[38 + i]) > y_lim:
+                stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+                return r, OFF_TABLE, p * dt
+        if adaptive:
+            # PI control (Gustafsson): the previous accepted step's error damps the growth
+            grow = 2.0 if err <= 0.0 else 0.9 * err ** -0.175 * err_prev ** 0.1
+            h = min(h * min(grow, 1.0 if rejected else 2.0), h_max)
+            err_prev = max(err, 1e-4)
+            rejected = False
+    stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+    return r, OK, p * dt

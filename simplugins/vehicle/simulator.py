@@ -68,12 +68,16 @@ GRID_DS = 0.05  # track grid step [m]
 CREEP_LAWS = ("she", "fastsim")
 DEFAULT_FASTSIM_GRID = 16
 FASTSIM_GRID_RANGE = (4, 200)
-#: Speeds the vehicle runs at [km/h]. Below 30 km/h the creep-damped wheelset modes
-#: (≈ 2 f22 / (m V) ≈ 9000 / V s⁻¹, V in m/s) leave the fixed 2 ms RK4 step's stability
-#: bound (|λ dt| < 2.78 at V < 6.5 m/s = 23 km/h); 30 km/h keeps a factor 1.3. Chosen.
-SPEED_RANGE_KMH = (30.0, 400.0)
-#: Most integration steps of one run (checked before anything is allocated): 400 s at 2 ms.
-#: The longest condition a study can state (2 km transitions at 30 km/h) needs 127 000.
+#: Speeds the vehicle runs at [km/h]. The creep-damped wheelset modes stiffen as 1/V
+#: (≈ 2 f22 / (m V) ≈ 9000 / V s⁻¹, V in m/s): fixed 2 ms RK4 steps leave their stability
+#: bound below 23 km/h, and the adaptive steps follow them down — at 10 km/h 0.4–1.1 ms, the
+#: indicators of an A1 curve run those of fixed 0.5 ms steps to 0.1 % (measured), a 220 m
+#: curve 95 000 steps in 4 s. Below that a run's cost grows as 1/V² and creepages (slip over
+#: V) lose their meaning; 10 km/h is the bound. Chosen.
+SPEED_RANGE_KMH = (10.0, 400.0)
+#: Most steps of ``dt`` in one run's length (checked before anything is allocated: the
+#: records and the delay line are that long): 400 s at 2 ms. The longest condition a study can
+#: state (2 km transitions) needs 127 000 at 30 km/h; at 10 km/h transitions up to 990 m fit.
 MAX_STEPS = 200_000
 
 
@@ -164,7 +168,7 @@ def _run_size(cond: _Condition, rp: RunParams) -> tuple[float, int]:
     low, high = SPEED_RANGE_KMH
     if not low <= cond.speed * 3.6 <= high:
         raise SimulationError("speed_kmh", f"{cond.speed * 3.6:g} km/h is outside the {low:g}-{high:g} km/h the bundled "
-                                           "vehicle simulator runs (below 30 km/h its fixed-step integrator is unstable)")
+                                           "vehicle simulator runs (below 10 km/h its creep-damped modes make a run's steps too short)")
     if cond.radius is None:
         length = rp.tangent_length_m
     else:
@@ -176,6 +180,15 @@ def _run_size(cond: _Condition, rp: RunParams) -> tuple[float, int]:
                                             f"{dt * 1e3:g} ms; the bundled vehicle simulator runs at most {MAX_STEPS:,} "
                                             "steps per run (shorten the transitions or raise the speed)")
     return length, int(math.ceil(steps))
+
+
+def _integrator_label(rp: RunParams, dt: float) -> str:
+    """How a result's metadata names its integration."""
+    if rp.rtol > 0:
+        pos, vel, oil = rp.error_scales
+        return (f"RK4, adaptive step (embedded 3rd-order error <= {rp.rtol:g} x (scale + |x|), scales {pos:g} m | rad, "
+                f"{vel:g} m/s | rad/s, oil column {oil:g} m; step <= {rp.h_max * 1e3:g} ms, first {dt * 1e3:g} ms)")
+    return f"RK4, fixed step {dt * 1e3:g} ms"
 
 
 def _layout(cond: _Condition, rp: RunParams):
@@ -240,15 +253,16 @@ class VehicleSimulator(Simulator):
         self._pool = None
 
     #: Keys a study's ``[simulators.vehicle]`` table may set (:meth:`from_config`).
-    CONFIG_KEYS = ("workers", "creep", "fastsim_grid")
+    CONFIG_KEYS = ("workers", "creep", "fastsim_grid", "tolerance")
 
     @classmethod
     def from_config(cls, table: Mapping[str, Any], *, location: str, base_dir: Any = None) -> "VehicleSimulator":
         """Build from a study's ``[simulators.vehicle]`` table: ``workers`` (processes for a
-        batch, a positive integer), ``creep`` ("she" or "fastsim") and ``fastsim_grid`` (its
-        grid, 4-200); the vehicle's parameters are the plugin's own (they are part of every
-        result's key). Any other key or a wrong type is one :class:`~fmea.errors.StudyError`
-        naming ``location.key``."""
+        batch, a positive integer), ``creep`` ("she" or "fastsim"), ``fastsim_grid`` (its
+        grid, 4-200) and ``tolerance`` (the adaptive integrator's, 0 < tolerance < 1, default
+        :attr:`RunParams.rtol`; 0 for fixed RK4 steps); the vehicle's parameters are the
+        plugin's own (they are part of every result's key). Any other key or a wrong type is
+        one :class:`~fmea.errors.StudyError` naming ``location.key``."""
         from fmea.model.schema import suggestion
 
         for key in table:
@@ -263,13 +277,24 @@ class VehicleSimulator(Simulator):
         problem = _creep_problem(creep, grid)
         if problem:
             raise StudyError(f"{location}.{problem[0]}", problem[1])
-        return cls(workers=workers, creep=creep, fastsim_grid=grid)
+        run_params = None
+        if "tolerance" in table:
+            tol = table["tolerance"]
+            if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not (tol == 0 or 0 < tol < 1):
+                raise StudyError(f"{location}.tolerance", "expected 0 (fixed RK4 steps) or a number between 0 and 1 "
+                                                          f"(the adaptive steps' error tolerance), got {tol!r}")
+            run_params = dataclasses.replace(RunParams(), rtol=float(tol))
+        return cls(workers=workers, creep=creep, fastsim_grid=grid, run_params=run_params)
 
     @property
     def source_label(self) -> str:
         """How outputs name this source; a creep law other than the default is named."""
+        notes = [] if self.creep == "she" else [f"FASTSIM creep, {self.fastsim_grid} x {self.fastsim_grid}"]
+        rtol = self.run_params.rtol
+        if rtol != RunParams().rtol:
+            notes.append("fixed RK4 steps" if rtol <= 0 else f"step tolerance {rtol:g}")
         base = f"simulator {self.name} {self.version}"
-        return base if self.creep == "she" else f"{base} (FASTSIM creep, {self.fastsim_grid} x {self.fastsim_grid})"
+        return f"{base} ({'; '.join(notes)})" if notes else base
 
     @property
     def fingerprint(self) -> str:
@@ -434,7 +459,9 @@ class VehicleSimulator(Simulator):
     # -- internals -----------------------------------------------------------------------
     def _model(self, cfg: BatchConfig, dt: float) -> VehicleModel:
         """The batch model of ``cfg`` at step ``dt`` [s] with this simulator's creep law."""
-        return VehicleModel(cfg, self.params, dt=dt, creep=self.creep, fastsim_grid=self.fastsim_grid)
+        rp = self.run_params
+        return VehicleModel(cfg, self.params, dt=dt, rtol=rp.rtol, h_max=rp.h_max, error_scales=rp.error_scales,
+                            creep=self.creep, fastsim_grid=self.fastsim_grid)
 
     def _run_setup(self, spec: RunSpec, cond: _Condition) -> "_RunSetup":
         """What of ``spec`` the integration uses besides its condition and track: stiffnesses,
@@ -594,11 +621,13 @@ class VehicleSimulator(Simulator):
             if not all(math.isfinite(x) for x in v):
                 raise SimulationError(spec.label, f"indicator {k} is not finite")
         meta: dict[str, Any] = {
-            "simulator": self.name, "version": self.version, "integrator": f"RK4, fixed step {dt * 1e3:g} ms, batched",
+            "simulator": self.name, "version": self.version, "integrator": _integrator_label(rp, dt),
             "recording": f"every {1e3 * dt * rp.record_every(dt):g} ms, {kernel.RECORDING_SCHEME}",
             "creep_law": ("Kalker linear, Shen-Hedrick-Elkins saturation" if self.creep == "she" else
                           f"Kalker FASTSIM, {self.fastsim_grid} x {self.fastsim_grid} elements per contact"),
-            "steps": n_steps, "simulated_time_s": float(rec.t[-1]), "distance_m": float(s[-1]),
+            "steps": int(rec.steps[b, 0]), "rejected_steps": int(rec.steps[b, 1]),
+            "rhs_evaluations": int(rec.steps[b, 2]), "step_range_ms": [1e3 * rec.steps[b, 3], 1e3 * rec.steps[b, 4]],
+            "simulated_time_s": float(rec.t[-1]), "distance_m": float(s[-1]),
             "wall_time_s_share": wall, "speed_m_per_s": cond.speed,
             "max_actuator_force_kN": (np.abs(rec.act_force[b]).max(axis=0) / 1e3).tolist(),
         }

@@ -262,6 +262,9 @@ class Record:
     act_force: FloatArray  # actuator force per box [N] (8)
     y_rel: FloatArray  # wheelset lateral displacement relative to the rails [m] (4)
     kappa_est: FloatArray  # filtered curvature estimate [1/m] (1)
+    #: per run: accepted steps, rejected steps, right-hand sides evaluated, shortest and
+    #: longest step [s] (:func:`.kernel.integrate_run`)
+    steps: FloatArray | None = None
 
 
 # ---- the model -------------------------------------------------------------------------
@@ -274,6 +277,12 @@ class VehicleModel:
     p: VehicleParams = field(default_factory=VehicleParams)
     ctrl: ControlParams = field(default_factory=ControlParams)
     dt: float = RunParams().dt
+    #: the integrator: ``rtol`` 0 for fixed steps of ``dt``, else the local error tolerance of
+    #: adaptive steps of at most ``h_max`` [s] (:func:`.kernel.integrate_run`; ``dt`` is then the
+    #: first step and the grid of the precedence delay line)
+    rtol: float = 0.0
+    h_max: float = 0.0
+    error_scales: tuple[float, float, float] | None = None
     #: the creep law: "she" (Kalker linear, Shen-Hedrick-Elkins saturation) or "fastsim"
     #: (Kalker's FASTSIM on a ``fastsim_grid`` x ``fastsim_grid`` grid per contact)
     creep: str = "she"
@@ -297,7 +306,8 @@ class VehicleModel:
         self.delay_steps = np.rint(delay / self.dt).astype(np.int64)  # (B, 4)
         self.diverged = np.zeros(B, dtype=bool)
         self.diverged_reason = [""] * B
-        self.k = kernel.pack_params(p, self.ctrl, self.lk.r0, self.lk.b0, STEEL.G, GRAVITY, self.dt, cfg.k_bushing)
+        self.k = kernel.pack_params(p, self.ctrl, self.lk.r0, self.lk.b0, STEEL.G, GRAVITY, self.relax_time,
+                                    cfg.k_bushing)
         #: the kernel's ``fastsim`` argument: None for the default law (compiled without FASTSIM)
         self.fastsim = None if self.creep == "she" else int(self.fastsim_grid)
         self.run = np.ascontiguousarray(np.column_stack(
@@ -308,6 +318,27 @@ class VehicleModel:
         self.box = np.ascontiguousarray(np.stack(rows, axis=1))  # (B, fields, 8)
         self.track = np.ascontiguousarray(cfg.track.values)
         self.lk_rows = np.ascontiguousarray(self.lk.values.T)  # one row per table position: one lookup, few cache lines
+
+    @property
+    def relax_time(self) -> float:
+        """Time constant [s] at which a non-working actuator's oil-column end follows its box:
+        one step ``dt`` with fixed steps; half the longest adaptive step, so that no step
+        makes the relaxation (``λ h`` <= 2) unstable."""
+        return max(self.dt, self.h_max / 2.0) if self.rtol > 0 else self.dt
+
+    def error_scale(self, b: int) -> FloatArray:
+        """Per state of run ``b`` the scale [state units] of the adaptive integrator's error test
+        (0: unchecked): :attr:`~.vehicle_params.RunParams.error_scales` for the bodies'
+        positions and velocities, the yaw-damper states and the actuators' oil-column ends;
+        the actuators' spool / motor states, PI integrators and the steering filter are
+        checked through the force they produce (the oil-column end) and the motion it drives."""
+        pos, vel, oil = RunParams().error_scales if self.error_scales is None else self.error_scales
+        sc = np.zeros(N_STATES)
+        sc[:N_DOF] = pos
+        sc[N_DOF:2 * N_DOF] = vel
+        sc[YD] = pos
+        sc[ACT] = oil
+        return sc
 
     def rhs(self, t: float, x: FloatArray, want: bool | str = False) -> tuple[FloatArray, dict | None]:
         """d/dt of the state ``x`` (B, N_STATES) at time ``t``; with ``want`` also the
@@ -364,27 +395,42 @@ def servo_rate(x: FloatArray, d: FloatArray, dd: FloatArray, x_ref: FloatArray, 
     return tuple(o.reshape(shape) for o in out)  # type: ignore[return-value]
 
 
+#: Adaptive steps may average down to ``dt / MEAN_STEP_FLOOR`` before a run is stopped (the
+#: bundled study's runs average 1.9–4 times ``dt``; a 10 km/h curve 0.4 times).
+MEAN_STEP_FLOOR = 20
+
+
 def integrate(model: VehicleModel, n_steps: int, record_every: int = 2,
               labels: list[str] | None = None) -> Record:
-    """Integrate the batch from rest for ``n_steps`` RK4 steps of ``model.dt``
-    (:func:`.kernel.integrate_run`, run by run); diverging runs (non-finite state or a
-    wheelset beyond the contact table, i.e. flange climbing) stop there and are reported by
-    :class:`~fmea.errors.SimulationError` naming them."""
+    """Integrate the batch from rest over ``n_steps * model.dt`` [s], recording every
+    ``record_every * model.dt`` (:func:`.kernel.integrate_run`, run by run: fixed RK4 steps of
+    ``model.dt``, or adaptive ones with ``model.rtol``); diverging runs (non-finite state, a
+    wheelset beyond the contact table, i.e. flange climbing, or a step the error test cannot
+    make short enough) stop there and are reported by :class:`~fmea.errors.SimulationError`
+    naming them."""
     cfg = model.cfg
     B = cfg.n_runs
     n_rec = n_steps // record_every + 1
     y_lim = model.lk.y_max - 2e-4
     rec = np.empty((B, n_rec, kernel.RECORDED))
     t_rec = np.empty(n_rec)
+    steps = np.zeros((B, 5))
     rows = n_rec
+    #: a bound on a run's cost: adaptive steps of on average at least dt / MEAN_STEP_FLOOR
+    max_attempts = MEAN_STEP_FLOOR * max(n_steps, 1) + 1000
     for b in range(B):
-        r, status, t = kernel.integrate_run(n_steps, record_every, y_lim, rec[b], t_rec, model.k, model.run[b],
-                                            model.box[b], model.delay_steps[b], model.track[b], cfg.track.s0,
-                                            cfg.track.ds, model.hist[b], model.lk_rows, model.lk.y0, model.lk.dy,
-                                            model.fastsim)
+        scale = model.error_scale(b)
+        r, status, t = kernel.integrate_run(n_steps, record_every, model.dt, model.rtol, model.h_max, max_attempts,
+                                            scale, y_lim, rec[b], t_rec, steps[b], model.k, model.run[b], model.box[b],
+                                            model.delay_steps[b], model.track[b], cfg.track.s0, cfg.track.ds,
+                                            model.hist[b], model.lk_rows, model.lk.y0, model.lk.dy, model.fastsim)
         if status != kernel.OK:
-            why = ("non-finite state" if status == kernel.NON_FINITE else
-                   "a wheelset left the contact table (|y| > 11.8 mm: flange climbing or divergence)")
+            why = {kernel.NON_FINITE: "non-finite state",
+                   kernel.OFF_TABLE: "a wheelset left the contact table (|y| > 11.8 mm: flange climbing or divergence)",
+                   kernel.STEP_UNDERFLOW: f"the error test needed a step under {model.dt * 1e3:g} µs",
+                   kernel.STEP_LIMIT: f"the error test needed more than {max_attempts:,} steps (the run is "
+                                      f"{n_steps:,} of {model.dt * 1e3:g} ms; a stiffer vehicle than this "
+                                      "simulator is made for)"}[status]
             model.diverged[b] = True
             model.diverged_reason[b] = f"{why} at t = {t:.2f} s"
         rows = min(rows, r)
@@ -395,4 +441,4 @@ def integrate(model: VehicleModel, n_steps: int, record_every: int = 2,
     rec_t = t_rec[:rows]
     s = cfg.s_start[:, None] + cfg.speed[:, None] * rec_t[None, :]
     fields = {name: rec[:, :rows, a:b] for name, (a, b) in kernel.OUT_SLICES.items() if b <= kernel.RECORDED}
-    return Record(t=rec_t, s=s, **fields)
+    return Record(t=rec_t, s=s, steps=steps, **fields)

@@ -190,7 +190,8 @@ class ControlParams:
 class RunParams:
     """Run length, step and track layout choices (not in the paper)."""
 
-    # RK4 step: the fastest modes are the creep-damped wheelset modes (≈ 2 f22 / (m V) ≈
+    # Fixed RK4 steps (``rtol`` = 0), and with adaptive steps the first step and the grid of
+    # the steering's precedence delay line. The fastest modes are the creep-damped wheelset modes (≈ 2 f22 / (m V) ≈
     # 450 s⁻¹ at 20 m/s with f22 ≈ 7.5 MN) and the wheelset yaw on the actuator bushings
     # (≈ 370 rad/s); RK4 is stable for |λ dt| < 2.78, so 2 ms leaves a factor ~3. Chosen.
     dt: float = 0.002
@@ -206,6 +207,29 @@ class RunParams:
     # test_step_halving_converged). So dt above ``fast_speed``: 1.5 ms. Chosen.
     dt_fast: float = 0.0015
     fast_speed: float = 30.0  # [m/s]: between the curve's 20.2 m/s and the tangent's 48.9 m/s
+    # Adaptive RK4 (kernel.integrate_run): each step's local error, the difference between RK4
+    # and the third-order solution embedded in its stages (no extra right-hand side), must stay
+    # within rtol x (scale + |x|) in every checked state, or the step is taken again shorter.
+    # The step then follows the stiffness where it is: short through a flange impact (the
+    # fixed 1.5 ms step could not resolve them, hence its spikes above and the 2 ms limit),
+    # long where the wheelsets run on the tread (up to the stability limit of the bushing yaw,
+    # ≈ 7 ms, and of the creep-damped modes). rtol 0.05: over the 20-record worksheet its
+    # ranked indicators are nearer those of the fixed half step (1 / 0.75 ms) than the fixed
+    # step's are — largest deviation (Y/Q) 4.9 % against 23 %, (ΣY) 6.4 % against 16.5 %, the
+    # same 90th percentiles (1.2 % / 1.5 %) — and it rates every row as the half step does,
+    # on ×1.9 fewer right-hand sides; 0.1 deviates as far as the fixed step (14.5 % on a
+    # hunting run). Chosen by that convergence, not by any paper value. 0: fixed steps.
+    rtol: float = 0.05
+    # Longest step [s]: 8 ms, six steps a period of EN 14363's 20 Hz corner; the stability
+    # limits above keep the steps below it on this vehicle (with 6 or 12 ms the paper campaign
+    # takes the same number of right-hand sides within 0.6 %).
+    h_max: float = 0.008
+    # The error test's scales: the bodies' positions and the yaw-damper states [m | rad], 1 mm /
+    # 1 mrad (the wheelsets' lateral play is ±7 mm, their yaw a few mrad), their velocities
+    # [m/s | rad/s], 10 mm/s, and the actuators' oil-column ends [m], 0.1 mm (4.7 kN on the
+    # 47 MN/m oil column and bushing in series). The spool / motor states, PI integrators and
+    # the steering filter are left to the force they produce and the motion it drives.
+    error_scales: tuple[float, float, float] = (1e-3, 1e-2, 1e-4)
     record_seconds: float = 0.004  # record every 4 ms (250 Hz, > 2 x the EN 14363 20 Hz low-pass)
     curve_lead_in_m: float = 30.0  # tangent before the transition (10 m after the settle length)
     curve_circular_m: float = 90.0  # circular arc run: the last wheelset has ~50 m of steady arc
@@ -215,7 +239,8 @@ class RunParams:
     irregularity_level: str = "high"  # ORE B176 high level (paper Section 5.1)
 
     def step_for(self, speed: float) -> float:
-        """RK4 step [s] at ``speed`` [m/s]: ``dt``, or ``dt_fast`` above ``fast_speed``."""
+        """RK4 step [s] at ``speed`` [m/s] (with adaptive steps the first one and the delay
+        line's grid): ``dt``, or ``dt_fast`` above ``fast_speed``."""
         return self.dt_fast if speed > self.fast_speed else self.dt
 
     def record_every(self, dt: float) -> int:

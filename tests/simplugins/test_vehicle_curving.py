@@ -229,16 +229,18 @@ def test_campaign_ordering_and_limits():
 
 @pytest.mark.slow
 def test_step_halving_converged():
-    # Independent check of the integrator: halving the RK4 step (2 ms -> 1 ms)
-    # changes the indicators of a faulty run with irregularity by less than 1 %.
+    # Independent check of the integrator: the default (adaptive steps) and fixed steps of
+    # 2 ms both give the indicators of fixed 1 ms steps within 1 % on a faulty run with
+    # irregularity.
     from simplugins.vehicle.vehicle_params import RunParams
 
     study = load_study()
     spec = run_spec(study, "A1", "inverse-all", "curve")
-    coarse = VehicleSimulator(workers=1).run(spec)
-    fine = VehicleSimulator(run_params=RunParams(dt=0.001, dt_fast=0.00075), workers=1).run(spec)
-    for k in ("y_over_q", "track_shift_force_kN", "attack_angle_mrad", "wear_number_N"):
-        assert fine.indicators[k] == pytest.approx(coarse.indicators[k], rel=0.01), k
+    fine = VehicleSimulator(run_params=RunParams(dt=0.001, dt_fast=0.00075, rtol=0.0), workers=1).run(spec)
+    for rp in (RunParams(), RunParams(rtol=0.0)):
+        coarse = VehicleSimulator(run_params=rp, workers=1).run(spec)
+        for k in ("y_over_q", "track_shift_force_kN", "attack_angle_mrad", "wear_number_N"):
+            assert fine.indicators[k] == pytest.approx(coarse.indicators[k], rel=0.01), k
 
 
 def test_radial_wheelset_on_r250_runs_at_the_flange_root():

@@ -36,8 +36,9 @@ def _set_condition(study, key: str, value: str) -> None:
 
 
 @pytest.mark.parametrize("line, field, expected", [
-    ("run_params = 3", "simulators.vehicle.run_params", "unknown key (expected one of workers, creep, fastsim_grid)"),
+    ("run_params = 3", "simulators.vehicle.run_params", "unknown key (expected one of workers, creep, fastsim_grid, tolerance)"),
     ("worker = 2", "simulators.vehicle.worker", "did you mean 'workers'?"),
+    ("tolerance = 2", "simulators.vehicle.tolerance", "expected 0 (fixed RK4 steps) or a number between 0 and 1"),
     ('workers = "2"', "simulators.vehicle.workers", "expected an integer 1-256"),
     ("workers = 0", "simulators.vehicle.workers", "expected an integer 1-256"),
     ("workers = true", "simulators.vehicle.workers", "expected an integer 1-256"),
@@ -66,6 +67,23 @@ def test_from_config_accepts_workers_and_the_creep_law_only():
     assert VehicleSimulator.from_config({}, location="t").creep == "she"
 
 
+@pytest.mark.parametrize("value", [True, "0.05", -0.1, 1.0, float("nan"), float("inf")])
+def test_the_integrator_tolerance_is_checked(value):
+    with pytest.raises(StudyError) as err:
+        VehicleSimulator.from_config({"tolerance": value}, location="study.toml: simulators.vehicle")
+    assert err.value.location == "study.toml: simulators.vehicle.tolerance"
+
+
+def test_a_study_chooses_fixed_steps_or_another_tolerance_and_outputs_say_so():
+    default = VehicleSimulator.from_config({}, location="t")
+    fixed = VehicleSimulator.from_config({"tolerance": 0}, location="t")
+    tight = VehicleSimulator.from_config({"tolerance": 0.01}, location="t")
+    assert (fixed.run_params.rtol, tight.run_params.rtol) == (0.0, 0.01)
+    assert len({default.fingerprint, fixed.fingerprint, tight.fingerprint}) == 3
+    assert fixed.source_label == f"simulator vehicle {default.version} (fixed RK4 steps)"
+    assert tight.source_label == f"simulator vehicle {default.version} (step tolerance 0.01)"
+
+
 def test_the_creep_law_is_part_of_the_results_key_and_the_default_keeps_earlier_stores():
     default = VehicleSimulator()
     assert VehicleSimulator(creep="she", fastsim_grid=32).fingerprint == default.fingerprint
@@ -85,8 +103,8 @@ def test_the_creep_law_is_part_of_the_results_key_and_the_default_keeps_earlier_
     ("speed_kmh", "inf", "conditions.curve.speed_kmh: expected a finite number"),
     ("transition_length_m", "1e9", "conditions.curve.transition_length_m: expected a number <= 2000"),
     # ... and the vehicle refuses what the study allows but it cannot run
-    ("speed_kmh", "1", "condition curve: speed_kmh: 1 km/h is outside the 30-400 km/h"),
-    ("speed_kmh", "600", "condition curve: speed_kmh: 600 km/h is outside the 30-400 km/h"),
+    ("speed_kmh", "1", "condition curve: speed_kmh: 1 km/h is outside the 10-400 km/h"),
+    ("speed_kmh", "600", "condition curve: speed_kmh: 600 km/h is outside the 10-400 km/h"),
 ])
 def test_a_condition_the_vehicle_cannot_run_stops_within_seconds(study_copy, tmp_path, key, value, expected):
     _set_condition(study_copy, key, value)

@@ -19,7 +19,8 @@ from short_vehicle import SHORT, study  # noqa: F401 - the fixture
 
 def _record(study, record_every: int):
     """The short tangent run of C1 with all its actuators at maximum force (flange to flange),
-    recorded every ``record_every`` steps."""
+    recorded every ``record_every`` steps of 1.5 ms (the adaptive steps are the same whatever
+    the record interval: a step that crosses a record boundary is split between the records)."""
     sim = VehicleSimulator(run_params=SHORT, workers=1)
     spec = run_spec(study, "C1", "max-force-all", "tangent", seed=0)
     cond = _condition(spec)
@@ -47,19 +48,21 @@ def test_a_sample_is_the_mean_over_its_record_interval(study):
 
 def test_a_flange_impact_does_not_alias_into_the_indicators(study):
     """B1 with all actuators at maximum force on tangent track (176 km/h, record 7) runs flange to
-    flange. Sampled at points every 4.5 ms its (Y/Q)max was 1.66 and (ΣY)max 86 kN at the 1.5 ms
-    step — one sample had landed on a flange impact of -726 kN lasting about a millisecond — and
-    0.50 / 26.7 kN at 1 ms. With interval means the two steps agree (measured 0.499 / 0.497 and
-    26.8 / 26.8 kN); the record at 1 ms is the independent check."""
+    flange. Sampled at points every 4.5 ms its (Y/Q)max was 1.66 and (ΣY)max 86 kN at the fixed
+    1.5 ms step — one sample had landed on a flange impact of -726 kN lasting about a
+    millisecond — and 0.50 / 26.7 kN at 1 ms. With interval means the fixed 1.5 ms step and the
+    adaptive default agree with fixed 1 ms steps (measured 0.499 / 0.497 and 26.8 / 26.8 kN with
+    fixed steps); the record at 1 ms is the independent check."""
     spec = run_spec(study, "B1", "max-force-all", "tangent", seed=7)
     got = {}
-    for step_ms in (1.5, 1.0):
-        rp = replace(RunParams(), dt_fast=step_ms * 1e-3)
+    for name, rp in (("fixed 1 ms", replace(RunParams(), dt_fast=1e-3, rtol=0.0)),
+                     ("fixed 1.5 ms", replace(RunParams(), rtol=0.0)), ("adaptive", RunParams())):
         ind = VehicleSimulator(run_params=rp, workers=1).run(spec).indicators
-        got[step_ms] = (max(ind["y_over_q"]), max(ind["track_shift_force_kN"]))
-    assert got[1.5][0] == pytest.approx(got[1.0][0], rel=0.05)
-    assert got[1.5][1] == pytest.approx(got[1.0][1], rel=0.05)
-    assert got[1.5][0] < 0.8  # below the EN 14363 limit, as at 1 ms
+        got[name] = (max(ind["y_over_q"]), max(ind["track_shift_force_kN"]))
+    for name in ("fixed 1.5 ms", "adaptive"):
+        assert got[name][0] == pytest.approx(got["fixed 1 ms"][0], rel=0.05), name
+        assert got[name][1] == pytest.approx(got["fixed 1 ms"][1], rel=0.05), name
+        assert got[name][0] < 0.8  # below the EN 14363 limit, as at 1 ms
 
 
 def test_the_recording_scheme_is_part_of_every_results_key(monkeypatch):
