@@ -106,7 +106,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                 print(f"  {'  standard deviation':32s} " + " ".join(f"{v:8.3f}" for v in spread[name]))
     m = result.metadata
     print(f"bogie lateral r.m.s. max {m['bogie_lateral_rms_max_m_per_s2']:.2f} m/s² (limit {m['bogie_lateral_rms_limit_m_per_s2']:.2f});"
-          f" {m['simulated_time_s']:.1f} s simulated, {m['steps']} steps")
+          f" {m['simulated_time_s']:.1f} s simulated, {m['steps']} steps of {m['step_range_ms'][0]:.3g}-"
+          f"{m['step_range_ms'][1]:.3g} ms ({m['rejected_steps']} taken again), {m['integrator']}")
     if args.out:
         print(f"wrote {Path(args.out) / 'time_history.csv'} and {Path(args.out) / 'figures.png'}")
     return 0

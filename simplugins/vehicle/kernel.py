@@ -325,6 +325,7 @@ def scratch():
         np.empty((2,)),  # sp
         np.empty((8, 2, 2)),  # cs
         np.empty((8, 2)),  # N: the slots' normal forces [N], read by :func:`outputs`
+        np.full((1,), np.nan),  # the time [s] kap … a_nc are the track fields of (NaN: none yet)
     )
 
 
@@ -338,7 +339,7 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
     default law is compiled without the FASTSIM branch, as fast as before it existed."""
     (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
      kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
-     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl) = ws
+     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl, t_track) = ws
     Fx_prim[:] = 0.0
     Mz_prim[:] = 0.0
     Fy_c[:] = 0.0
@@ -354,9 +355,12 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
     ws_off = (wo0, wo1, wo2, wo3)
     l_ws = (wo0 - bo0, wo1 - bo0, wo2 - bo1, wo3 - bo1)
     l_bg = (bo0 - body_off, bo1 - body_off)
-    # track fields at the 7 bodies (4 wheelsets, 2 bogies, body)
+    # track fields at the 7 bodies (4 wheelsets, 2 bogies, body); they depend on the time only,
+    # so RK4's second and third stages (both at t + h/2) share them
     G_n = track.shape[1]
-    for i in range(7):
+    same_time = t == t_track[0]
+    t_track[0] = t
+    for i in range(0 if same_time else 7):
         off = ws_off[i] if i < 4 else ((bo0, bo1)[i - 4] if i < 6 else body_off)
         tt = min(max((s_lead + off - s0) / ds, 0.0), G_n - 1.0)
         ii = min(int(tt), G_n - 2)
@@ -610,7 +614,7 @@ def outputs(x, dx, k, ws, out):
     ``dx`` (a separate function, so that one compiled right-hand side serves every RK4 stage)."""
     (kap, dkap, cant, yirr, dyirr, clirr, a_nc, yrel, vyrel, phiw, vphiw, geo, Fy_prim, dpsi, dpsid, phi_wb,
      kap_est, d, F_act, Fx_box, dxs_act, Fx_prim, Mz_prim, Fz, Q8, Fy_c, Fx_c, Mz_c, wear, Fy8, N0, f11, base,
-     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl) = ws
+     arm, a_, b_, Tx, Ty, Mz, xix, xiy, sp, cs, N_sl, t_track) = ws
     g, wo0, wo1, wo2, wo3, body_off = k[37], k[42], k[43], k[44], k[45], k[48]
     ws_off = (wo0, wo1, wo2, wo3)
     phic = x[20]
@@ -639,6 +643,7 @@ def rhs_batch(t, x, dx, out, want, k, run, box, delay, track, s0, ds, hist, step
     ``delay``, ``track``, ``hist``); with ``want`` also its :func:`outputs` into ``out``."""
     w = scratch()
     for b in range(x.shape[0]):
+        w[-1][0] = np.nan  # another run's track: its fields are its own
         rhs(t, x[b], dx[b], k, run[b], box[b], delay[b], track[b], s0, ds, hist[b], step, lk, lk_y0, lk_dy, w, fastsim)
         if want:
             outputs(x[b], dx[b], k, w, out[b])

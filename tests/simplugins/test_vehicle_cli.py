@@ -7,6 +7,7 @@ import contextlib
 import csv
 import io
 import json
+import re
 
 import pytest
 
@@ -75,6 +76,18 @@ def test_simulate_uses_the_studys_vehicle_configuration(study_copy):
                     encoding="utf-8")
     sim = cli_simulate.vehicle_simulator(load_study(str(study_copy)))
     assert (sim.creep, sim.fastsim_grid) == ("fastsim", 12)
+    path.write_text(path.read_text(encoding="utf-8") + "tolerance = 0\n", encoding="utf-8")
+    assert cli_simulate.vehicle_simulator(load_study(str(study_copy))).run_params.rtol == 0.0
+
+
+@pytest.mark.slow
+def test_the_table_says_how_the_run_was_integrated():
+    args = _parse("--scheme", "A1", "--condition", "tangent")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert cli_simulate.cmd_simulate(args) == 0
+    line = [x for x in buf.getvalue().splitlines() if x.startswith("bogie lateral r.m.s.")][0]
+    assert re.search(r"10\.2 s simulated, \d+ steps of [\d.]+-[\d.]+ ms \(\d+ taken again\), RK4, adaptive step", line), line
 
 
 def test_simulate_with_a_bad_vehicle_table_is_one_located_line(study_copy):
