@@ -178,15 +178,22 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
     ``h`` solves ``Σ N_k cos δ_k = Q`` by Newton's method from ``h₀ = min_k h_k`` (the
     approach at which slot k alone would carry Q), which lies above the root of this convex,
     increasing function, so the iterates decrease monotonically onto it. The last step
-    leaves a residual of ~1e-6 Q, shared out so that ``Σ N cos δ = Q`` exactly.
+    leaves a residual of ~1e-6 Q, shared out so that ``Σ N cos δ = Q`` exactly. When one slot's
+    ``h_k`` does not reach the other's gap (one-point contact, most wheels most of the time),
+    that ``h_k`` is the root: the slot carries ``Q / cos δ_k`` and the other nothing, without
+    iterating (the same values to round-off as the iteration, which started and stayed there).
     """
     Qp = max(Q, 0.0)
     s0, s1 = cos0 / pen0, cos1 / pen1
     q0 = np.cbrt(Qp / cos0)
     h = gap0 + q0 * q0 * pen0 / cos0
-    if gap1 < h:  # else slot 1 never carries load: its terms are exactly 0, its roots skipped
-        q1 = np.cbrt(Qp / cos1)
-        h = min(h, gap1 + q1 * q1 * pen1 / cos1)
+    if gap1 >= h:  # slot 1 never touches (the root is h₀ ≤ g₁): slot 0 alone carries Q, exactly
+        return Qp / cos0, 0.0
+    q1 = np.cbrt(Qp / cos1)
+    h1 = gap1 + q1 * q1 * pen1 / cos1
+    if gap0 >= h1:  # slot 0 never touches
+        return 0.0, Qp / cos1
+    h = min(h, h1)
     for _ in range(iterations):
         c0 = max(h - gap0, 0.0) * s0
         r0 = math.sqrt(c0)
