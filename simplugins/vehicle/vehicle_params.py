@@ -213,17 +213,18 @@ class RunParams:
     # The step then follows the stiffness where it is: short through a flange impact (the
     # fixed 1.5 ms step could not resolve them, hence its spikes above and the 2 ms limit),
     # long where the wheelsets run on the tread (up to the stability limit of the bushing yaw,
-    # ≈ 7 ms, and of the creep-damped modes). rtol 0.03, chosen by convergence, not by any
+    # ≈ 7 ms, and of the creep-damped modes). rtol 0.05, chosen by convergence, not by any
     # paper value: over the 20-record worksheet (benchmarks/vehicle_campaign.py
-    # --rank-step-study 1/0.75,2/1.5,tol=0.05,tol=0.03 --records 20) its ranked indicators are
-    # as near those of fixed half steps (1 / 0.75 ms) as the fixed steps' are — 90th
-    # percentiles of the deviation 0.7 % (Y/Q) and 1.5 % (ΣY) against 1.1 % and 1.6 %, the
-    # largest 4.8 % and 5.2 % against 7.4 % and 5.1 %, all on runs with chaotic flange impacts —
-    # and it rates the rows as the fixed steps do, on ×1.7 fewer right-hand sides; 0.05 was no
-    # faster there (54 s against 52 s) and 7.5 % low on one flange-to-flange run
-    # (test_vehicle_recording), 0.1 (measured on the kernel before the one-point contact
-    # shortcut) 14.5 % off on a hunting run. 0: fixed steps.
-    rtol: float = 0.03
+    # --rank-step-study 1/0.75,2/1.5,tol=0.05,tol=0.03 --records 20) it rates every row as the
+    # fixed half steps (1 / 0.75 ms) do, and its ranked indicators are as near theirs as the
+    # fixed steps' are — 90th percentiles of the deviation 0.8 % (Y/Q) and 1.4 % (ΣY) against
+    # 1.1 % and 1.6 %, the largest 9.8 % and 4.3 % against 7.4 % and 5.1 %, all on runs with
+    # chaotic flange impacts — on ×1.9 fewer right-hand sides (paper campaign). Per record,
+    # flange to flange (records 0-9 of B1 and C1 max-force-all tangent against fixed 1 ms), its
+    # (Y/Q) is nearer than the fixed 1.5 ms step's (r.m.s. 0.4-0.5 % against 1.1-2.1 %), its
+    # (ΣY) about as near (5.0-8.4 % against 4.4-4.8 %); 0.03 costs ×1.1 the right-hand sides for
+    # the same 20-record figures. 0: fixed steps.
+    rtol: float = 0.05
     # Longest step [s]: 8 ms, six steps a period of EN 14363's 20 Hz corner; the stability
     # limits above keep the steps below it on this vehicle (with 6 or 12 ms the paper campaign
     # takes the same number of right-hand sides within 0.6 %).

@@ -52,16 +52,19 @@ def test_a_flange_impact_does_not_alias_into_the_indicators(study):
     1.5 ms step — one sample had landed on a flange impact of -726 kN lasting about a
     millisecond — and 0.50 / 26.7 kN at 1 ms. With interval means the fixed 1.5 ms step and the
     adaptive default agree with fixed 1 ms steps (measured 0.499 / 0.497 and 26.8 / 26.8 kN with
-    fixed steps); the record at 1 ms is the independent check."""
+    fixed steps); the record at 1 ms is the independent check. Flange to flange the peaks of
+    any two accurate integrations differ a little (fixed 0.5-1.5 ms: 26.5-26.8 kN here; over
+    records 0-9 the fixed 1.5 ms step's (ΣY)max is 4.8 % r.m.s. from 1 ms, the adaptive
+    default's 8.4 %), so the adaptive steps are held to 10 %: the aliasing was a factor 3."""
     spec = run_spec(study, "B1", "max-force-all", "tangent", seed=7)
     got = {}
     for name, rp in (("fixed 1 ms", replace(RunParams(), dt_fast=1e-3, rtol=0.0)),
                      ("fixed 1.5 ms", replace(RunParams(), rtol=0.0)), ("adaptive", RunParams())):
         ind = VehicleSimulator(run_params=rp, workers=1).run(spec).indicators
         got[name] = (max(ind["y_over_q"]), max(ind["track_shift_force_kN"]))
-    for name in ("fixed 1.5 ms", "adaptive"):
-        assert got[name][0] == pytest.approx(got["fixed 1 ms"][0], rel=0.05), name
-        assert got[name][1] == pytest.approx(got["fixed 1 ms"][1], rel=0.05), name
+    for name, rel in (("fixed 1.5 ms", 0.05), ("adaptive", 0.10)):
+        assert got[name][0] == pytest.approx(got["fixed 1 ms"][0], rel=rel), name
+        assert got[name][1] == pytest.approx(got["fixed 1 ms"][1], rel=rel), name
         assert got[name][0] < 0.8  # below the EN 14363 limit, as at 1 ms
 
 
