@@ -690,6 +690,12 @@ def _record_integral(acc, h, T, o1, o2, o3, o4, theta0, theta1):
 
 
 @_jit
+def _put_stats(stats, accepted, rejected, evaluations, h_lo, h_hi):
+    """:func:`integrate_run`'s step statistics into ``stats`` (5)."""
+    stats[0], stats[1], stats[2], stats[3], stats[4] = accepted, rejected, evaluations, h_lo, h_hi
+
+
+@_jit
 def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y_lim, rec, t_rec, stats, k, run, box,
                   delay, track, s0, ds, hist, lk, lk_y0, lk_dy, fastsim=None):
     """Classical RK4 from rest over ``n_steps * dt`` [s], recording the outputs every
@@ -760,7 +766,7 @@ def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y
     rejected = False
     while r < n_rec:
         if n_acc + n_rej >= max_attempts:
-            stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+            _put_stats(stats, n_acc, n_rej, n_eval, h_lo, h_hi)
             return r, STEP_LIMIT, p * dt
         if not adaptive:
             h = dt
@@ -804,7 +810,7 @@ def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y
                 else:
                     h *= max(0.2, 0.9 * err ** -0.25)
                 if h < dt * 1e-3:
-                    stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+                    _put_stats(stats, n_acc, n_rej, n_eval, h_lo, h_hi)
                     return r, STEP_UNDERFLOW, t
                 continue
         # accepted: the step's outputs into the record(s) it spans
@@ -836,11 +842,11 @@ def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y
             if not math.isfinite(x[i]):
                 finite = False
         if not finite:
-            stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+            _put_stats(stats, n_acc, n_rej, n_eval, h_lo, h_hi)
             return r, NON_FINITE, p * dt
         for i in range(4):
             if abs(o1[38 + i]) > y_lim:
-                stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+                _put_stats(stats, n_acc, n_rej, n_eval, h_lo, h_hi)
                 return r, OFF_TABLE, p * dt
         if adaptive:
             # PI control (Gustafsson): the previous accepted step's error damps the growth
@@ -848,5 +854,5 @@ def integrate_run(n_steps, record_every, dt, rtol, h_max, max_attempts, scale, y
             h = min(h * min(grow, 1.0 if rejected else 2.0), h_max)
             err_prev = max(err, 1e-4)
             rejected = False
-    stats[0], stats[1], stats[2], stats[3], stats[4] = n_acc, n_rej, n_eval, h_lo, h_hi
+    _put_stats(stats, n_acc, n_rej, n_eval, h_lo, h_hi)
     return r, OK, p * dt
