@@ -11,6 +11,12 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# No timing in the tests (speed lives in benchmarks/): hypothesis's default deadline of 200 ms
+# per example fails a property test on a loaded machine, not on a wrong result.
+settings.register_profile("suite", deadline=None)
+settings.load_profile("suite")
 
 ROOT = Path(__file__).resolve().parents[1]
 
