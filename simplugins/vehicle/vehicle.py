@@ -326,9 +326,9 @@ class VehicleModel:
         makes the relaxation (``λ h`` <= 2) unstable."""
         return max(self.dt, self.h_max / 2.0) if self.rtol > 0 else self.dt
 
-    def error_scale(self, b: int) -> FloatArray:
-        """Per state of run ``b`` the scale [state units] of the adaptive integrator's error test
-        (0: unchecked): :attr:`~.vehicle_params.RunParams.error_scales` for the bodies'
+    def error_scale(self) -> FloatArray:
+        """Per state the scale [state units] of the adaptive integrator's error test, the same
+        for every run of the batch (0: unchecked): :attr:`~.vehicle_params.RunParams.error_scales` for the bodies'
         positions and velocities, the yaw-damper states and the actuators' oil-column ends;
         the actuators' spool / motor states, PI integrators and the steering filter are
         checked through the force they produce (the oil-column end) and the motion it drives."""
@@ -418,8 +418,8 @@ def integrate(model: VehicleModel, n_steps: int, record_every: int = 2,
     rows = n_rec
     #: a bound on a run's cost: adaptive steps of on average at least dt / MEAN_STEP_FLOOR
     max_attempts = MEAN_STEP_FLOOR * max(n_steps, 1) + 1000
+    scale = model.error_scale()
     for b in range(B):
-        scale = model.error_scale(b)
         r, status, t = kernel.integrate_run(n_steps, record_every, model.dt, model.rtol, model.h_max, max_attempts,
                                             scale, y_lim, rec[b], t_rec, steps[b], model.k, model.run[b], model.box[b],
                                             model.delay_steps[b], model.track[b], cfg.track.s0, cfg.track.ds,
