@@ -34,6 +34,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
+import os
 import time
 import weakref
 from collections.abc import Mapping, Sequence
@@ -61,6 +63,7 @@ from .vehicle import (
     BatchConfig,
     TrackGrid,
     VehicleModel,
+    contact_lookup_is_cached,
     integrate,
 )
 from .vehicle_params import RunParams, VehicleParams, servo_params
@@ -524,11 +527,28 @@ class VehicleSimulator(Simulator):
         return self._pool
 
     def warm_up(self, spec: RunSpec) -> None:
-        """Load (or compile, the first time after installing: ~11 s on 2 cores) the compiled kernel and
-        build the contact table in this process: one right-hand side of ``spec``'s run."""
+        """Load (or compile, the first time after installing: ~10 s) the compiled kernel and
+        build the contact table in this process: one right-hand side of ``spec``'s run.
+
+        When the contact table has to be built (a first run), the kernel is compiled meanwhile
+        in a forked process on another core (:func:`_compile_kernel`: the same argument types,
+        a stand-in table) into numba's disk cache, which this process then loads: the two
+        one-core jobs overlap, saving the table's 1–2 s of a first run's wall time. Should
+        that process fail or take longer than :data:`COMPILE_WAIT_S`, this process compiles
+        the kernel itself, as without it."""
         cond = _condition(spec)
         cfg, _, _ = self._configure([spec], cond, n_steps=0)
-        integrate(self._model(cfg, self.run_params.step_for(cond.speed)), 0, 1)
+        dt = self.run_params.step_for(cond.speed)
+        compiling = None
+        if usable_cpus() > 1 and not contact_lookup_is_cached(self.params.wheel_rail):
+            compiling = _start_compiling(self, cfg, dt)
+        model = self._model(cfg, dt)  # builds the contact table
+        if compiling is not None:
+            compiling.join(COMPILE_WAIT_S)
+            if compiling.is_alive():
+                compiling.kill()
+                compiling.join()
+        integrate(model, 0, 1)
 
     def close(self) -> None:
         """Stop the worker processes (a later batch starts new ones)."""
@@ -829,3 +849,34 @@ class VehicleSimulator(Simulator):
             ts["track_shift_force_kN"] = np.abs(sumy.value).max(axis=0).tolist()
             ts["attack_angle_mrad"] = np.abs(aoa.value).max(axis=0).tolist()
         return RunResult(spec=spec, indicators=ind, time_series=ts, metadata=meta)
+
+
+#: How long :meth:`VehicleSimulator.warm_up` waits for the kernel compiled aside [s]: ten
+#: times its compile time on a 2-core machine.
+COMPILE_WAIT_S = 120.0
+
+
+def _start_compiling(sim: VehicleSimulator, cfg: BatchConfig, dt: float) -> Any:
+    """A forked process running :func:`_compile_kernel`, started (it dies with this one)."""
+    proc = multiprocessing.get_context("fork").Process(
+        target=_compile_kernel, args=(sim, cfg, dt, os.getpid()), name="fmea-kernel-compile", daemon=True
+    )
+    proc.start()
+    return proc
+
+
+def _compile_kernel(sim: VehicleSimulator, cfg: BatchConfig, dt: float, parent_pid: int) -> None:
+    """In a forked process: compile the kernel for ``cfg``'s run into numba's disk cache, on a
+    stand-in contact table of the real one's types (:func:`.vehicle.stand_in_lookup`), so that
+    the parent, building the real table meanwhile, finds the kernel compiled. Whatever the
+    stand-in run does after compiling (its state is meaningless) is of no interest."""
+    from fmea.severity.campaign.lifeline import die_with_parent
+
+    from . import vehicle
+
+    die_with_parent(parent_pid)
+    vehicle.contact_lookup = vehicle.stand_in_lookup  # type: ignore[assignment]  # this process only, and it ends here
+    try:
+        integrate(sim._model(cfg, dt), 0, 1)
+    except BaseException:  # compiled before the run started: the run's fate does not matter
+        pass

@@ -76,8 +76,7 @@ def cached_arrays(
     """The arrays ``compute()`` returns for ``params``, from the cache when an entry for
     ``name``, ``params`` and ``sources`` exists, else computed and written to the first
     writable cache folder."""
-    key = entry_key(name, params, sources)
-    filename = f"{name}-{key[:24]}.npz"
+    filename = _filename(name, params, sources)
     folders = cache_dirs()
     for folder in folders:
         path = folder / filename
@@ -90,3 +89,14 @@ def cached_arrays(
         if _save(folder, folder / filename, arrays):
             break
     return arrays
+
+
+def is_cached(name: str, params: str, sources: Iterable[Path]) -> bool:
+    """Whether an entry for ``name``, ``params`` and ``sources`` is on disk (it may still turn
+    out unreadable, and then :func:`cached_arrays` computes it)."""
+    filename = _filename(name, params, sources)
+    return any((folder / filename).is_file() for folder in cache_dirs())
+
+
+def _filename(name: str, params: str, sources: Iterable[Path]) -> str:
+    return f"{name}-{entry_key(name, params, sources)[:24]}.npz"

@@ -155,8 +155,6 @@ def contact_lookup(geometry: WheelRailGeometry | None = None) -> ContactLookup:
     and then loaded from the disk cache of :mod:`.table_cache`, keyed on the geometry and the
     source of the modules that compute it (this one, :mod:`.contact`, :mod:`.profiles`,
     :mod:`.creep`)."""
-    from . import contact as contact_module
-    from . import creep, profiles
     from .table_cache import cached_arrays
 
     geom = geometry or WheelRailGeometry()
@@ -165,11 +163,38 @@ def contact_lookup(geometry: WheelRailGeometry | None = None) -> ContactLookup:
         lk = build_contact_lookup(geom)
         return {"values": lk.values, "scalars": np.array([lk.y0, lk.dy, lk.n, lk.y_max, lk.r0, lk.b0])}
 
-    # modules of this package, each loaded from its file (a module's __file__ is None only for a namespace package)
-    sources = [Path(cast(str, m.__file__)) for m in (contact_module, creep, profiles)] + [Path(__file__)]
-    arrays = cached_arrays("contact-lookup", repr(geom), sources, compute)
+    arrays = cached_arrays("contact-lookup", repr(geom), _contact_sources(), compute)
     y0, dy, n, y_max, r0, b0 = (float(v) for v in arrays["scalars"])
     return ContactLookup(y0, dy, int(n), arrays["values"], y_max, r0, b0)
+
+
+def contact_lookup_is_cached(geometry: WheelRailGeometry | None = None) -> bool:
+    """Whether :func:`contact_lookup` of ``geometry`` will load from the disk cache (milliseconds)
+    rather than build the table (1–2 s)."""
+    from .table_cache import is_cached
+
+    return is_cached("contact-lookup", repr(geometry or WheelRailGeometry()), _contact_sources())
+
+
+def stand_in_lookup(geometry: WheelRailGeometry | None = None) -> ContactLookup:
+    """A contact lookup with the types of :func:`contact_lookup`'s (a C-ordered float array of
+    every field, float scalars, the geometry's radius and tape-circle distance) and no contact
+    in it: enough for numba to compile the kernel for a run's argument types, nothing a run
+    could use (every field 0)."""
+    geom = geometry or WheelRailGeometry()
+    n = 3
+    return ContactLookup(
+        -1e-3, 1e-3, n, np.zeros((len(ContactLookup.FIELDS), n)), 1e-3, geom.r0, geom.tape_circle_half_distance
+    )
+
+
+def _contact_sources() -> list[Path]:
+    """The modules the contact lookup is computed by, each read from its file (a module's
+    ``__file__`` is None only for a namespace package)."""
+    from . import contact as contact_module
+    from . import creep, profiles
+
+    return [Path(cast(str, m.__file__)) for m in (contact_module, creep, profiles)] + [Path(__file__)]
 
 
 def build_contact_lookup(geometry: WheelRailGeometry) -> ContactLookup:
