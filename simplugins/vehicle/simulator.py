@@ -856,7 +856,7 @@ class VehicleSimulator(Simulator):
 COMPILE_WAIT_S = 120.0
 
 
-def _start_compiling(sim: VehicleSimulator, cfg: BatchConfig, dt: float) -> Any:
+def _start_compiling(sim: VehicleSimulator, cfg: BatchConfig, dt: float) -> multiprocessing.process.BaseProcess:
     """A forked process running :func:`_compile_kernel`, started (it dies with this one)."""
     proc = multiprocessing.get_context("fork").Process(
         target=_compile_kernel, args=(sim, cfg, dt, os.getpid()), name="fmea-kernel-compile", daemon=True

@@ -90,3 +90,18 @@ def kill_and_check(child: subprocess.Popen, pids: set[int]) -> None:
     for p in survivors:  # leave nothing behind even when the test fails
         os.kill(p, signal.SIGKILL)
     assert not survivors, f"processes outlived the killed fmea: {survivors}"
+
+
+def rerun_cleans(study: Path, severity: str, store: str, tmpdir: Path, cwd: Path, leftovers: str) -> None:
+    """``fmea rpn`` on ``study`` once more with ``severity``: it succeeds and removes the folders
+    matching ``leftovers`` in ``tmpdir`` that a killed run left, and its own."""
+    proc = subprocess.run(
+        fmea("rpn", str(study), "--severity", severity, "--store", store, "--quiet"),
+        env=env(tmpdir),
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert not list(tmpdir.glob(leftovers))

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from orphans import children, env, fmea, kill_and_check, small_study, wait_for
+from orphans import children, env, fmea, kill_and_check, rerun_cleans, small_study, wait_for
 
 #: The program: with a file ``fast`` beside it, it answers at once; otherwise it starts a
 #: grandchild that leaves the session (setsid, then a second fork), logs both pids, and hangs.
@@ -77,13 +77,4 @@ def test_a_killed_fmea_takes_the_command_program_and_its_escaped_grandchild_alon
 
     # the next run (the program answers at once now) removes the folder the killed one left
     (study / "fast").touch()
-    proc = subprocess.run(
-        fmea("rpn", str(study), "--severity", "command", "--store", store, "--quiet"),
-        env=env(tmpdir),
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert not list(tmpdir.glob("fmea-command-*"))
+    rerun_cleans(study, "command", store, tmpdir, tmp_path, "fmea-command-*")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 from fmu_study import fmus  # noqa: F401 - the fixture
-from orphans import children, env, fmea, kill_and_check, small_study, wait_for
+from orphans import children, env, fmea, kill_and_check, rerun_cleans, small_study, wait_for
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the kill test reads /proc")
@@ -61,13 +61,4 @@ def test_a_killed_fmea_takes_a_hung_fmus_worker_along(tmp_path, fmus):
 
     # the next run (an FMU that does not hang) removes the folder the killed one left, and its own
     (study / "study.toml").write_text((study / "study.toml").read_text().replace("hang = 1", "hang = 0"))
-    proc = subprocess.run(
-        fmea("rpn", str(study), "--severity", "fmu", "--store", store, "--quiet"),
-        env=env(tmpdir),
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert not list(tmpdir.glob("fmea-fmu-*"))
+    rerun_cleans(study, "fmu", store, tmpdir, tmp_path, "fmea-fmu-*")
