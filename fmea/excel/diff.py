@@ -108,6 +108,14 @@ RATINGS = {
 }
 
 
+def _technology_text(channel: dict[str, Any]) -> str:
+    """A channel's technology as the study's plain data holds it: its id, or per group."""
+    if channel.get("by_group"):
+        kind, pairs = channel["by_group"]
+        return f"{kind} " + ", ".join(f"{name}: {tech}" for name, tech in pairs)
+    return str(channel["technology"])
+
+
 def _fmt(value: Any) -> Any:
     if isinstance(value, float):
         if math.isinf(value):
@@ -170,7 +178,7 @@ def _input_values(study: Study) -> dict[Key, Any]:
             if f not in ("id", "channels"):
                 out[("Schemes", sid, f)] = v
         out[("Schemes", sid, "channels")] = "; ".join(
-            f"{c['id']}: {c['role']} {c['technology']} {c['force_max_kN']:g} kN" for c in sch["channels"]
+            f"{c['id']}: {c['role']} {_technology_text(c)} {c['force_max_kN']:g} kN" for c in sch["channels"]
         )
     for cid, c in data["conditions"].items():
         for f, v in c.items():

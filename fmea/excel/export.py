@@ -725,7 +725,11 @@ def _scheme_sheets(wb: Any, study: Study, st: Mapping[str, Any]) -> None:
         L.CHANNELS,
         "Channels",
         L.CHANNEL_COLUMNS,
-        [[s.id, c.id, c.role, c.technology, c.force_max_kN] for s in study.schemes.values() for c in s.channels],
+        [
+            [s.id, c.id, c.role, L.technology_cell(c.by_group) if c.by_group else c.technology, c.force_max_kN]
+            for s in study.schemes.values()
+            for c in s.channels
+        ],
         st,
     )
     _table_sheet(

@@ -649,6 +649,16 @@ class _Reader:
                 v = sh.get(row, c.header)
                 if v is not None:
                     raw[c.field] = _text(v) if c.field != "force_max_kN" else v
+            if isinstance(raw.get("technology"), str):
+                tech = L.parse_technology_cell(raw["technology"])
+                if tech is None:
+                    raise sh.err(
+                        "technology",
+                        r,
+                        f"expected a technology id or GROUP-KIND: GROUP=TECH, … (bogie: front=EHA, rear=HSA), "
+                        f"got {raw['technology']!r}",
+                    )
+                raw["technology"] = tech
             i = len(schemes[sid]["channels"])
             schemes[sid]["channels"].append(raw)
             cells[f"schemes.{sid}.channels[{i}]"] = sh.cell("scheme", r)

@@ -13,6 +13,7 @@ study's own, or one the engineer typed there). An override counts only with a ju
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -435,7 +436,12 @@ CHANNEL_COLUMNS = (
     Column("scheme", "scheme", 12),
     Column("id", "id", 10, note="the channel's id"),
     Column("role", "role", 10, note="active or standby"),
-    Column("technology", "technology", 12),
+    Column(
+        "technology",
+        "technology",
+        24,
+        note="a technology id, or one per position group: GROUP-KIND: GROUP=TECH, … (bogie: front=EHA, rear=HSA)",
+    ),
     Column("force_max_kN", "force_max_kN", 14),
 )
 POSITION_COLUMNS = (Column("id", "id", 12), Column("label", "label", 36, wrap=True))
@@ -639,3 +645,30 @@ RISK_SECTIONS = ("frequency categories", "severity levels", "classes", "matrix")
 RISK_CATEGORY_COLUMNS = ("id", "label", "description", "from_per_h", "below_per_h")
 RISK_LEVEL_COLUMNS = ("id", "label", "description")
 RISK_CLASS_COLUMNS = ("id", "label", "requirement", "colour")
+
+
+def technology_cell(by_group: tuple[str, tuple[tuple[str, str], ...]]) -> str:
+    """The Channels sheet's text of a technology per position group: ``bogie: front=EHA, rear=HSA``."""
+    kind, pairs = by_group
+    return f"{kind}: " + ", ".join(f"{name}={tech}" for name, tech in pairs)
+
+
+_TECH_GROUP = re.compile(r"^\s*([^:=,\s]+)\s*:\s*(.+?)\s*$")
+_TECH_PAIR = re.compile(r"^\s*([^:=,\s]+)\s*=\s*([^:=,\s]+)\s*$")
+
+
+def parse_technology_cell(text: str) -> str | dict[str, dict[str, str]] | None:
+    """A Channels sheet's technology: an id as it is, ``KIND: GROUP=TECH, …`` as the table
+    ``{KIND: {GROUP: TECH}}`` of ``schemes.toml``; ``None`` for text of neither form."""
+    if ":" not in text and "=" not in text:
+        return text
+    m = _TECH_GROUP.match(text)
+    if m is None:
+        return None
+    groups: dict[str, str] = {}
+    for part in m.group(2).split(","):
+        p = _TECH_PAIR.match(part)
+        if p is None or p.group(1) in groups:
+            return None
+        groups[p.group(1)] = p.group(2)
+    return {m.group(1): groups}

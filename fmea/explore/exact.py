@@ -68,7 +68,7 @@ def structure_key(scheme: Scheme, beta: float | None, declared: str | None) -> t
         scheme.layout,
         scheme.backup,
         scheme.needed,
-        tuple((c.id, c.role, c.technology) for c in scheme.channels),
+        tuple((c.id, c.role, c.technology, c.at_positions) for c in scheme.channels),
         beta if scheme.backup == "redundant" else None,
         declared,
     )
@@ -81,7 +81,8 @@ def _parts(g: Any, sid: str) -> Parts:
         acts[t] = acts.get(t, 0) + 1
     chans: dict[str, int] = {}
     for c in S.channels(g, sid):
-        chans[c["technology"]] = chans.get(c["technology"], 0) + 1
+        for t in c["technologies"]:  # a channel of several technologies has each one's channel parts
+            chans[t] = chans.get(t, 0) + 1
     kinds = [g.nodes[n].get("kind") for n in g.successors(S.scheme_id(sid))]
     return Parts(acts, chans, kinds.count("spring"), kinds.count("linkage"))
 
@@ -131,7 +132,8 @@ def _own_flags(flags: str) -> str:
 def part_cost(cost: Cost, parts: Parts) -> float:
     """A candidate's cost: C = Σ_t c_actuator(t) · n_actuators(t) + Σ_t c_channel(t) ·
     n_channels(t) + c_spring · n_springs + c_linkage · n_linkages, in the cost's unit (a
-    technology without a unit cost costs nothing)."""
+    technology without a unit cost costs nothing; a channel whose technology differs by position
+    group counts as a channel of each of its technologies)."""
     total = sum(cost.per_actuator.get(t, 0.0) * n for t, n in parts.actuators.items())
     total += sum(cost.per_channel.get(t, 0.0) * n for t, n in parts.channels.items())
     return total + cost.per_spring * parts.springs + cost.per_linkage * parts.linkages

@@ -419,7 +419,12 @@ def _schemes_toml(study: Any) -> str:
         channels = []
         for ch in sc.channels:
             channels.append(
-                {"id": ch.id, "role": ch.role, "technology": ch.technology, "force_max_kN": ch.force_max_kN}
+                {
+                    "id": ch.id,
+                    "role": ch.role,
+                    "technology": {ch.by_group[0]: dict(ch.by_group[1])} if ch.by_group else ch.technology,
+                    "force_max_kN": ch.force_max_kN,
+                }
             )
         schemes[sid] = {
             "label": sc.label,

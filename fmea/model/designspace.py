@@ -89,10 +89,20 @@ class DesignChoice:
     kind: str
     options: tuple[Any, ...]
     label: str = ""
+    #: A technology chosen per group of this kind of the positions: each option is then a
+    #: :data:`TechnologyByGroup` (or one technology id where every group has the same).
+    per_group: str = ""
 
     def option_text(self, option: Any) -> str:
-        """An option as a candidate's id writes it (numbers in their shortest form)."""
+        """An option as a candidate's id writes it (numbers in their shortest form, a
+        technology per group as ``front:EHA+rear:HSA``)."""
+        if isinstance(option, tuple):
+            return "+".join(f"{name}:{tech}" for name, tech in option[1])
         return f"{option:g}" if isinstance(option, float) else str(option)
+
+
+#: A technology per position group: (group kind, ((group, technology), …)).
+TechnologyByGroup = tuple[str, tuple[tuple[str, str], ...]]
 
 
 @dataclass(frozen=True)
@@ -212,7 +222,11 @@ def design_space_of(study: Study, data: Mapping[str, Any], origin: str) -> Desig
         dup = next((t for t in texts if texts.count(t) > 1), None)
         if dup is not None:
             raise f.err(f"{where}.options", f"duplicate option {dup!r}")
-        choices.append(DesignChoice(cid, kind, tuple(options), raw["label"]))
+        if raw["per_group"]:
+            if kind != "technology":
+                raise f.err(f"{where}.per_group", f"only a technology choice is made per group (this one sets {kind})")
+            options = _per_group_options(study, f, raw["per_group"], options, f"{where}.per_group")
+        choices.append(DesignChoice(cid, kind, tuple(options), raw["label"], raw["per_group"]))
     s = data["scheme"]
     layouts = {}
     for lid, values in s["layouts"].items():
@@ -230,6 +244,7 @@ def design_space_of(study: Study, data: Mapping[str, Any], origin: str) -> Desig
         s["beta"],
         layouts,
     )
+    _check_mixed_force(study, f, choices, base)
     for kind, value in (("layout", base.layout), ("technology", base.technology), ("backup", base.backup)):
         if kind in kinds:
             continue
@@ -308,6 +323,59 @@ def default_objectives(study: Study, costs: Mapping[str, Cost]) -> tuple[str, ..
     """Every cost, every hazard with a tolerable rate, total and worst RPN, and the actuators."""
     hazards = [h.id for h in study.hazard_log.values() if h.has_target]
     return (*(f"cost:{k}" for k in costs), *(f"hazard:{h}" for h in hazards), "total_rpn", "worst_rpn", "actuators")
+
+
+def _per_group_options(study: Study, f: _Fields, kind: str, techs: list[Any], where: str) -> list[Any]:
+    """Every assignment of the technologies ``techs`` to the groups of ``kind``, in order: the
+    ones that give every group one technology first, as that technology's id (the same design
+    as a choice without groups), then the mixed ones as :data:`TechnologyByGroup`."""
+    import itertools
+
+    from fmea.bounds import MAX_DESIGN_OPTIONS
+
+    arch = study.architecture
+    kinds = arch.group_kinds()
+    if kind not in kinds:
+        raise f.err(
+            where,
+            f"unknown group kind {kind!r}{suggestion(kind, list(kinds))} (architecture.toml's positions have: "
+            f"{', '.join(kinds) or 'none'})",
+        )
+    missing = [p for p, pos in arch.positions.items() if kind not in pos.groups]
+    if missing:
+        raise f.err(where, f"position {missing[0]} is in no {kind}: every position needs one to choose per {kind}")
+    names = list(dict.fromkeys(pos.groups[kind] for pos in arch.positions.values()))
+    n = len(techs) ** len(names)
+    if n > MAX_DESIGN_OPTIONS:
+        raise f.err(
+            where,
+            f"{len(techs)} technologies for {len(names)} groups make {n} options; a choice has at most "
+            f"{MAX_DESIGN_OPTIONS} (a bound of the toolkit: docs/hostile-inputs.md)",
+        )
+    uniform: list[Any] = list(techs)
+    mixed: list[Any] = [
+        (kind, tuple(zip(names, combo))) for combo in itertools.product(techs, repeat=len(names)) if len(set(combo)) > 1
+    ]
+    return uniform + mixed
+
+
+def _check_mixed_force(study: Study, f: _Fields, choices: list[DesignChoice], base: SchemeBase) -> None:
+    """A channel of technologies rated differently needs its force: a force choice, ``[scheme]
+    force_max_kN`` or one per layout."""
+    tech = next((c for c in choices if c.kind == "technology" and c.per_group), None)
+    if tech is None or any(c.kind == "force_max_kN" for c in choices) or base.force_max_kN is not None:
+        return
+    rated = {study.technologies[t].force_max_kN for o in tech.options if isinstance(o, tuple) for _, t in o[1]}
+    if len(rated) < 2:
+        return
+    layout = next((c for c in choices if c.kind == "layout"), None)
+    for lid in layout.options if layout is not None else (base.layout,):
+        if base.layouts.get(lid, {}).get("force_max_kN") is None:
+            raise f.err(
+                "scheme.force_max_kN",
+                f"missing: choice {tech.id!r} mixes technologies of different rated forces per {tech.per_group}; "
+                f"give the force here or in [scheme.layouts.{lid}]",
+            )
 
 
 def _check_layout(study: Study, f: _Fields, lid: Any, where: str) -> None:
@@ -420,28 +488,36 @@ def candidate_scheme(study: Study, values: Mapping[str, Any], scheme_id: str, la
     channels of the technology, the back-up's channels (stand-by ones of their technology, or
     the N active channels of a vote), the channels named as ``schemes.toml`` names them by
     default (``active``, ``standby``, ``standby-2`` …)."""
-    from fmea.model.study import Channel, Scheme
+    from fmea.model.study import Scheme, make_channel
 
     backup = parse_backup(values["backup"])
     assert backup is not None
     tech = values["technology"]
-
-    def force(t: str) -> float:
-        return (
-            float(values["force_max_kN"]) if values["force_max_kN"] is not None else study.technologies[t].force_max_kN
-        )
+    written = {tech[0]: dict(tech[1])} if isinstance(tech, tuple) else tech
 
     roles = ["active"] * (backup.channels if backup.kind == "vote" else 1)
-    techs = [tech] * len(roles)
+    techs: list[Any] = [written] * len(roles)
     if backup.kind == "standby":
         roles += ["standby"] * backup.standbys
-        techs += [backup.standby_technology or tech] * backup.standbys
+        techs += [backup.standby_technology or written] * backup.standbys
     seen: dict[str, int] = {}
     channels = []
     for role, t in zip(roles, techs):
         seen[role] = seen.get(role, 0) + 1
         cid = role if seen[role] == 1 else f"{role}-{seen[role]}"
-        channels.append(Channel(cid, role, t, force(t)))
+        channels.append(
+            make_channel(
+                cid,
+                role,
+                t,
+                values["force_max_kN"],
+                study.technologies,
+                study.architecture,
+                values["layout"],
+                f"candidate {scheme_id}",
+                _Fields("design space"),
+            )
+        )
     kind = {"none": "none", "parallel-spring": "parallel-spring"}.get(backup.kind, "redundant")
     return Scheme(
         scheme_id,
@@ -465,7 +541,7 @@ def scheme_form(scheme: Scheme) -> tuple:
         scheme.layout,
         scheme.backup,
         scheme.needed,
-        tuple((c.role, c.technology, float(c.force_max_kN)) for c in scheme.channels),
+        tuple((c.role, c.technology, c.at_positions, float(c.force_max_kN)) for c in scheme.channels),
         float(scheme.parallel_spring_N_per_m) if scheme.backup == "parallel-spring" else 0.0,
         float(scheme.bushing_stiffness_N_per_m),
         float(scheme.passive_stiffness_N_per_m),
@@ -490,13 +566,21 @@ def declared_backup(scheme: Scheme) -> str | None:
     active = [c for c in scheme.channels if c.role == "active"]
     standby = [c for c in scheme.channels if c.role == "standby"]
     if kind == "vote":
-        if standby or len({c.technology for c in active}) != 1:
+        if standby or len({_design(c) for c in active}) != 1:
             return None
         return f"vote:{scheme.needed}oo{len(active)}"
-    if scheme.needed != 1 or len({c.technology for c in standby}) != 1:
+    if scheme.needed != 1 or len({_design(c) for c in standby}) != 1:
         return None
     k = len(standby)
-    return f"standby{f'*{k}' if k > 1 else ''}:{standby[0].technology}"
+    times = f"*{k}" if k > 1 else ""
+    if standby[0].mixed:  # the grammar says "of the active channel's technologies" only
+        return f"standby{times}" if _design(standby[0]) == _design(active[0]) else None
+    return f"standby{times}:{standby[0].technology}"
+
+
+def _design(channel: Any) -> tuple:
+    """A channel's technologies as a design: its one technology, or the one at each position."""
+    return (channel.technology, channel.at_positions)
 
 
 def hazard_applies(study: Study, space: DesignSpace, hazard_id: str, scheme: Scheme, declared: str | None) -> bool:
@@ -627,15 +711,25 @@ def span_declared(study: Study, file_space: DesignSpace | None = None) -> Design
     usable = [
         s
         for s in active
-        if declared_backup(s) is not None and len({c.technology for c in s.channels if c.role == "active"}) == 1
+        if declared_backup(s) is not None and len({_design(c) for c in s.channels if c.role == "active"}) == 1
     ]
+    group_kinds = {c.by_group[0] for s in usable for c in s.channels if c.by_group is not None}
+    if len(group_kinds) > 1:  # one choice per kind: the schemes mixing by a second kind stay out
+        first = next(c.by_group[0] for s in usable for c in s.channels if c.by_group is not None)
+        usable = [s for s in usable if all(c.by_group is None or c.by_group[0] == first for c in s.channels)]
+        group_kinds = {first}
     if not usable:
         raise StudyError(
             f"{study.path or 'the study'}: schemes",
             f"no declared scheme with actuators whose back-up a design space can say ({BACKUP_GRAMMAR})",
         )
     layouts = list(dict.fromkeys(s.layout for s in usable))
-    techs = list(dict.fromkeys(next(c.technology for c in s.channels if c.role == "active") for s in usable))
+    techs: list[Any] = list(
+        dict.fromkeys(t for s in usable for c in s.channels if c.role == "active" for t in c.technologies)
+    )
+    per_group = next(iter(group_kinds), "")
+    if per_group:
+        techs = _per_group_options(study, _Fields("the declared schemes"), per_group, techs, "per_group")
     # usable keeps only the schemes whose back-up the grammar says: none is None
     backups = cast("list[str]", list(dict.fromkeys(declared_backup(s) for s in usable)))
     forces = [c.force_max_kN for s in usable for c in s.channels]
@@ -663,7 +757,7 @@ def span_declared(study: Study, file_space: DesignSpace | None = None) -> Design
     )
     choices = (
         DesignChoice("layout", "layout", tuple(layouts), "Layout of the declared schemes"),
-        DesignChoice("tech", "technology", tuple(techs), "Active technology of the declared schemes"),
+        DesignChoice("tech", "technology", tuple(techs), "Active technology of the declared schemes", per_group),
         DesignChoice("backup", "backup", tuple(backups), "Back-up of the declared schemes"),
     )
     if file_space is not None:

@@ -650,10 +650,24 @@ SCHEMES = FileSchema(
                                         default=...,
                                         choices=ROLES,
                                     ),
-                                    "technology": _text("The technology (technologies.toml).", default=...),
+                                    "technology": Choice(
+                                        'a technology id, or a table `{ GROUP-KIND = { GROUP = "TECH", … } }` '
+                                        "giving each group of one kind its technology, e.g. "
+                                        '`{ bogie = { front = "EHA", rear = "HSA" } }`',
+                                        (
+                                            Value(T, "a technology id"),
+                                            FreeTable("technology per position group", "any"),
+                                        ),
+                                        default=...,
+                                        meaning="The technology (technologies.toml) of the channel's actuators. "
+                                        "A table sets it per position group: every position of the layout must be "
+                                        "in one of the groups it names; a per-channel sub-system of a technology "
+                                        "is then shared by the channel's actuators of that technology only.",
+                                    ),
                                     "force_max_kN": Value(
                                         N,
-                                        "Rated force (default: the technology's).",
+                                        "Rated force (default: the technology's; with a technology per group, "
+                                        "the technologies' where they agree).",
                                         default=None,
                                         unit="kN",
                                         positive=True,
@@ -1509,6 +1523,12 @@ DESIGN_SPACE = FileSchema(
                             "any",
                             "The options: ids or texts (layout, technology, backup) or numbers (the rest).",
                             default=...,
+                        ),
+                        "per_group": _text(
+                            "For a technology choice: a group kind of the positions (e.g. `bogie`). The "
+                            "technology is then chosen for each group of that kind, every combination of the "
+                            "options one candidate (`tech=front:EHA+rear:HSA`; one technology for every group "
+                            "is written `tech=EHA`)."
                         ),
                     },
                     check=_check_choice,

@@ -23,7 +23,7 @@ import math
 import re
 import tomllib
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -180,12 +180,45 @@ class FailureCase:
 
 @dataclass(frozen=True)
 class Channel:
-    """One set of actuators of a scheme, one at each of its positions."""
+    """One set of actuators of a scheme, one at each of its positions.
+
+    ``technology`` is the technology of every actuator of the channel; a channel whose
+    technology differs by position group has ``technology == ""``, the groups as written in
+    ``by_group`` (group kind, ((group, technology), …)) and each position's technology in
+    ``at_positions`` ((position id, technology), … in layout order)."""
 
     id: str
     role: str
     technology: str
     force_max_kN: float
+    by_group: tuple[str, tuple[tuple[str, str], ...]] | None = None
+    at_positions: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def mixed(self) -> bool:
+        """True if the technology differs by position group."""
+        return self.by_group is not None
+
+    def technology_at(self, position: str) -> str:
+        """The technology of the channel's actuator at ``position``."""
+        if self.by_group is None:
+            return self.technology
+        return dict(self.at_positions)[position]
+
+    @property
+    def technologies(self) -> tuple[str, ...]:
+        """The channel's technologies, in first-seen order."""
+        if self.by_group is None:
+            return (self.technology,)
+        return tuple(dict.fromkeys(t for _, t in self.at_positions))
+
+    @property
+    def technology_text(self) -> str:
+        """The technology as a person reads it: ``EHA``, or ``bogie front: EHA, rear: HSA``."""
+        if self.by_group is None:
+            return self.technology
+        kind, pairs = self.by_group
+        return f"{kind} " + ", ".join(f"{name}: {tech}" for name, tech in pairs)
 
 
 @dataclass(frozen=True)
@@ -210,8 +243,11 @@ class Scheme:
 
     @property
     def dissimilar(self) -> bool:
-        """True if the channels use more than one technology."""
-        return len({c.technology for c in self.channels}) > 1
+        """True if, at some position, the channels there are of more than one technology."""
+        if not any(c.mixed for c in self.channels):
+            return len({c.technology for c in self.channels}) > 1
+        positions = next(c for c in self.channels if c.mixed).at_positions
+        return any(len({c.technology_at(p) for c in self.channels}) > 1 for p, _ in positions)
 
 
 @dataclass(frozen=True)
@@ -779,19 +815,16 @@ def parse_schemes(
         seen: dict[str, int] = {}
         for i, c in enumerate(raw["channels"]):
             cwhere = f"{where}.channels[{i}]"
-            if c["technology"] not in techs:
-                raise f.err(
-                    f"{cwhere}.technology",
-                    f"unknown technology {c['technology']!r}"
-                    f"{suggestion(c['technology'], list(techs))} (known: {', '.join(techs)})",
-                )
             seen[c["role"]] = seen.get(c["role"], 0) + 1
             cid = c["id"] or (c["role"] if seen[c["role"]] == 1 else f"{c['role']}-{seen[c['role']]}")
             check_id(cid, f"{cwhere}.id", f)
             if any(ch.id == cid for ch in channels):
                 raise f.err(f"{cwhere}.id", f"duplicate channel id {cid!r}")
-            force = c["force_max_kN"] if c["force_max_kN"] is not None else techs[c["technology"]].force_max_kN
-            channels.append(Channel(cid, c["role"], c["technology"], force))
+            channels.append(
+                make_channel(
+                    cid, c["role"], c["technology"], c["force_max_kN"], techs, arch, raw["layout"], f"{cwhere}", f
+                )
+            )
         out[sid] = Scheme(
             sid,
             raw["label"] or sid,
@@ -808,6 +841,90 @@ def parse_schemes(
             raw["detection_delay_s"],
         )
     return out
+
+
+def make_channel(
+    cid: str,
+    role: str,
+    technology: Any,
+    force_max_kN: float | None,
+    techs: Mapping[str, Technology],
+    arch: Architecture,
+    layout: str,
+    where: str,
+    f: Any,
+) -> Channel:
+    """A channel of a scheme with ``layout``: ``technology`` a technology id or a table
+    ``{group kind: {group: technology}}`` (checked: one kind, known groups and technologies,
+    every position of the layout in a named group); the force the given one, else the
+    technologies' rated force where they agree. A table naming one technology for every group
+    is that technology: the same channel, the same design. Errors name ``where``."""
+
+    def known(tech: Any, at: str) -> str:
+        if not isinstance(tech, str) or tech not in techs:
+            raise f.err(
+                at,
+                f"unknown technology {tech!r}{suggestion(str(tech), list(techs))} (known: {', '.join(techs)})",
+            )
+        return tech
+
+    def force_of(names: Sequence[str]) -> float:
+        if force_max_kN is not None:
+            return float(force_max_kN)
+        forces = {techs[t].force_max_kN for t in names}
+        if len(forces) > 1:
+            rated = ", ".join(f"{t} {techs[t].force_max_kN:g} kN" for t in dict.fromkeys(names))
+            raise f.err(
+                f"{where}.force_max_kN",
+                f"missing: the channel's technologies are rated differently ({rated}); give its force",
+            )
+        return forces.pop()
+
+    if not isinstance(technology, Mapping):
+        tech = known(technology, f"{where}.technology")
+        return Channel(cid, role, tech, force_of([tech]))
+    if len(technology) != 1:
+        raise f.err(
+            f"{where}.technology",
+            f'expected one group kind with a technology per group, e.g. {{ bogie = {{ front = "EHA", '
+            f'rear = "HSA" }} }}; got {len(technology)} kinds',
+        )
+    ((kind, groups),) = technology.items()
+    at = f"{where}.technology.{kind}"
+    kinds = arch.group_kinds()
+    if kind not in kinds:
+        raise f.err(
+            at,
+            f"unknown group kind {kind!r}{suggestion(str(kind), list(kinds))} (architecture.toml's positions "
+            f"have: {', '.join(kinds) or 'none'})",
+        )
+    if not isinstance(groups, Mapping) or not groups:
+        raise f.err(at, f"expected a table of {kind} → technology, got {groups!r}")
+    names = list(dict.fromkeys(p.groups[kind] for p in arch.positions.values() if kind in p.groups))
+    pairs = []
+    for name, tech in groups.items():
+        if name not in names:
+            raise f.err(
+                f"{at}.{name}",
+                f"unknown {kind} {name!r}{suggestion(str(name), names)} (the positions have: {', '.join(names)})",
+            )
+        pairs.append((str(name), known(tech, f"{at}.{name}")))
+    by_name = dict(pairs)
+    positions = arch.select(arch.layouts[layout].positions)
+    at_positions = []
+    for p in positions:
+        name = arch.positions[p].groups.get(kind)
+        if name not in by_name:
+            raise f.err(
+                at,
+                f"position {p} of layout {layout!r} is in no {kind} named here"
+                + (f" (it is in {kind} {name!r})" if name is not None else f" (it has no {kind})"),
+            )
+        at_positions.append((p, by_name[name]))
+    used = list(dict.fromkeys(t for _, t in at_positions))
+    if len(used) == 1:
+        return Channel(cid, role, used[0], force_of(used))
+    return Channel(cid, role, "", force_of(used), (str(kind), tuple(pairs)), tuple(at_positions))
 
 
 def parse_conditions(f: Any, data: Mapping[str, Any]) -> dict[str, Condition]:

@@ -327,29 +327,34 @@ def _add_scheme(g: nx.DiGraph, study: Study, scheme: Scheme) -> None:
         g.add_node(
             c,
             kind="channel",
-            label=f"{channel.role} channel ({channel.technology})",
+            label=f"{channel.role} channel ({channel.technology_text})",
             channel=channel.id,
             role=channel.role,
             technology=channel.technology,
+            technologies=list(channel.technologies),
+            technology_text=channel.technology_text,
+            technology_by_position={p: channel.technology_at(p) for p in positions},
             force_max_kN=channel.force_max_kN,
         )
         g.add_edge(s, c, kind="has")
-        g.add_edge(c, tech_id(channel.technology), kind="instance_of")
+        for tech in channel.technologies:
+            g.add_edge(c, tech_id(tech), kind="instance_of")
         for p in positions:
             a = actuator_id(scheme.id, p, channel.id)
+            tech = channel.technology_at(p)
             g.add_node(
                 a,
                 kind="actuator",
-                label=f"{channel.technology} {p} ({channel.id})",
+                label=f"{tech} {p} ({channel.id})",
                 position=p,
                 groups=dict(arch.positions[p].groups),
-                technology=channel.technology,
+                technology=tech,
                 role=channel.role,
                 channel=channel.id,
                 force_max_kN=channel.force_max_kN,
             )
             g.add_edge(c, a, kind="has")
-            g.add_edge(a, tech_id(channel.technology), kind="instance_of")
+            g.add_edge(a, tech_id(tech), kind="instance_of")
             g.add_edge(a, position_id(p), kind="at")
     for p in positions:
         if scheme.backup == "parallel-spring":
@@ -415,11 +420,11 @@ def _add_scheme(g: nx.DiGraph, study: Study, scheme: Scheme) -> None:
 def _owners(g: nx.DiGraph, scheme: Scheme, scope: str) -> list[tuple[str, str]]:
     """(owner node, technology) of the instances a scope puts in a scheme."""
     if scope == "per-vehicle":
-        return [(vehicle_id(scheme.id), ch.technology) for ch in scheme.channels]
+        return [(vehicle_id(scheme.id), t) for ch in scheme.channels for t in ch.technologies]
     if scope == "per-channel":
-        return [(channel_id(scheme.id, ch.id), ch.technology) for ch in scheme.channels]
+        return [(channel_id(scheme.id, ch.id), t) for ch in scheme.channels for t in ch.technologies]
     return [
-        (a, ch.technology)
+        (a, g.nodes[a]["technology"])
         for ch in scheme.channels
         for a in g.successors(channel_id(scheme.id, ch.id))
         if g.nodes[a].get("kind") == "actuator"
@@ -443,17 +448,22 @@ def _add_cell(g: nx.DiGraph, study: Study, scheme: Scheme, failure: str) -> None
     g.add_edge(cell, failure_id(failure), kind="of")
     by_scope: dict[str, list[tuple[str, str]]] = {}
     for ch in scheme.channels:
-        for sub_name in case.subsystems.get(ch.technology, ()):
-            sub = study.technologies[ch.technology].subsystems[sub_name]
-            by_scope.setdefault(sub.scope or case.scope, [])
+        for tech in ch.technologies:
+            for sub_name in case.subsystems.get(tech, ()):
+                sub = study.technologies[tech].subsystems[sub_name]
+                by_scope.setdefault(sub.scope or case.scope, [])
     for scope in by_scope:
         for owner, tech in _owners(g, scheme, scope):
             for sub_name in case.subsystems.get(tech, ()):
                 sub = study.technologies[tech].subsystems[sub_name]
                 if (sub.scope or case.scope) != scope:
                     continue
-                key = f"{tech}/{sub_name}" if scope == "per-vehicle" else sub_name
-                e = event_id(owner if scope != "per-vehicle" else f"{owner}/{tech}", sub_name)
+                # a channel of several technologies has per-channel parts of each: one per technology
+                shared_by_tech = scope == "per-vehicle" or (
+                    scope == "per-channel" and len(g.nodes[owner]["technologies"]) > 1
+                )
+                key = f"{tech}/{sub_name}" if shared_by_tech else sub_name
+                e = event_id(f"{owner}/{tech}" if shared_by_tech else owner, sub_name)
                 if e not in g:
                     owner_label = (
                         g.nodes[owner]["label"] if scope != "per-vehicle" else f"{tech}, shared by the vehicle"
@@ -484,6 +494,9 @@ def _owner_text(g: nx.DiGraph, owner: str, tech: str, scope: str) -> str:
     if d["kind"] == "actuator":
         return f"{tech} actuator {d['position']} ({d['channel']})"
     if d["kind"] == "channel":
+        if len(d["technologies"]) > 1:
+            where = ", ".join(p for p, t in d["technology_by_position"].items() if t == tech)
+            return f"{d['channel']} channel, its {tech} actuators ({where})"
         return f"{d['channel']} channel ({tech})"
     return f"{tech}, shared by the vehicle"
 
@@ -675,6 +688,16 @@ def cause_text(g: nx.DiGraph, cell: str) -> tuple[str, str]:
         where = " (shared by the vehicle)"
     else:
         where = f" ({n} actuators, channels or vehicle parts)"
+    mixed = [
+        o
+        for o in dict.fromkeys(g.nodes[e]["owner"] for e in cause_events(g, cell))
+        if g.nodes[o]["kind"] == "channel" and len(g.nodes[o]["technologies"]) > 1
+    ]
+    if mixed:
+        where += (
+            "; in a channel whose technology differs by position group each technology's channel part "
+            "drives only its own actuators; the row is rated with every target of the case failed"
+        )
     ids = " ".join(subsystem_id(tech, s) for tech, subs in by_tech.items() for s in subs)
     return text + where, ids
 
@@ -699,7 +722,13 @@ def scheme_data(g: nx.DiGraph, scheme: str) -> dict[str, Any]:
         "linkage": layout["linkage"],
         "linkages": linkages,
         "channels": [
-            {"id": c["channel"], "role": c["role"], "technology": c["technology"], "force_max_kN": c["force_max_kN"]}
+            {
+                "id": c["channel"],
+                "role": c["role"],
+                "technology": c["technology"] or None,
+                "technology_by_position": dict(c["technology_by_position"]),
+                "force_max_kN": c["force_max_kN"],
+            }
             for c in channels(g, scheme)
         ],
         "parallel_spring_N_per_m": d["parallel_spring_N_per_m"],

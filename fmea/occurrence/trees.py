@@ -185,7 +185,8 @@ def _channel_events(g: nx.DiGraph, actuator: str) -> list[str]:
     scheme = actuator.split("/", 1)[0].removeprefix("scheme:")
     channel = S.channel_id(scheme, a["channel"])
     vehicle_tech = f"{S.vehicle_id(scheme)}/{a['technology']}/"
-    events = S.owned_events(g, actuator) + S.owned_events(g, channel)
+    mine = [e for e in S.owned_events(g, channel) if g.nodes[e]["technology"] == a["technology"]]
+    events = S.owned_events(g, actuator) + mine
     events += [e for e in S.owned_events(g, S.vehicle_id(scheme)) if e.startswith(vehicle_tech)]
     return events
 
@@ -282,11 +283,7 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
         """Events of each member, with a CCF event for each common-cause group that couples them."""
         betas = {}
         for grp, items in couplings(g, groups).items():
-            b = (
-                beta
-                if beta is not None
-                else group_beta(g, grp, {g.nodes[e]["technology"] for _, e in items}, redundancy)
-            )
+            b = beta if beta is not None else group_beta(g, grp, _coupled_technologies(g, items), redundancy)
             if b > 0:
                 betas[grp] = (b, items)
         split = {e: b for b, items in betas.values() for _, e in items}
@@ -332,7 +329,7 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
                     ccf_rule=redundancy.ccf_rate_rule,
                 )
                 added.add(cid)
-            for k, _ in items:
+            for k in dict.fromkeys(k for k, _ in items):  # a channel of several technologies: once
                 out[k].append(cid)
         return out
 
@@ -363,11 +360,15 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
             tech = g.nodes[a]["technology"]
             ch = chans.index(S.channel_id(scheme, g.nodes[a]["channel"]))
             own_vehicle = [e for e in vehicle if g.nodes[e]["technology"] == tech]
+            channel_node = chans[ch]
+            own_channel = shared_events[ch]
+            if len(g.nodes[channel_node]["technologies"]) > 1:
+                own_channel = [e for e in own_channel if _fails_part(tree, g, e, channel_node, tech)]
             gid = f"{a}/lost"
             tree.add_gate(
                 gid,
                 "or",
-                local[k] + shared_events[ch] + own_vehicle,
+                local[k] + own_channel + own_vehicle,
                 label=f"{tech} {g.nodes[a]['position']} ({g.nodes[a]['channel']}) lost",
             )
             lost.append(gid)
@@ -381,6 +382,28 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
     tree.add_gate(hazard, "or", position_gates, label=hd["label"])
     tree.top = hazard
     return tree
+
+
+def _coupled_technologies(g: nx.DiGraph, items: list[tuple[int, str]]) -> set[str]:
+    """The technologies a common-cause group couples at one level, for its β: one technology
+    where two members have a part of it in the group (identical parts are coupled, as in a
+    channel whose technology differs by position group and a stand-by of one of them), else
+    every technology of the coupled parts."""
+    members: dict[str, set[int]] = {}
+    for k, e in items:
+        members.setdefault(g.nodes[e]["technology"], set()).add(k)
+    identical = [t for t, ks in members.items() if len(ks) >= 2]
+    return {identical[0]} if identical else set(members)
+
+
+def _fails_part(tree: FaultTree, g: nx.DiGraph, event: str, channel: str, tech: str) -> bool:
+    """Whether ``event`` of a hazard tree (a channel part's instance, its independent part, or
+    a common-cause event) fails the part of ``tech`` of ``channel``: in a channel whose
+    technology differs by position group, an actuator depends on its own technology's
+    channel parts only."""
+    members = tree.nodes[event].get("ccf_members") if event in tree.nodes else None
+    parts = members if members else (event.removesuffix("/independent"),)
+    return any(g.nodes[m]["owner"] == channel and g.nodes[m]["technology"] == tech for m in parts)
 
 
 # --------------------------------------------------------------------------- hazard-log trees

@@ -281,7 +281,7 @@ def _system(analysis: Analysis) -> dict[str, Any]:
                 "backup": d["backup"]
                 + (f", {d['needed']} of {len(chans)} needed" if d["backup"] == "redundant" and d["needed"] > 1 else ""),
                 "n_actuators": str(d["n_actuators"]),
-                "channels": [f"{c['technology']} {fmt_num(c['force_max_kN'])} kN {c['role']}" for c in chans]
+                "channels": [f"{c['technology_text']} {fmt_num(c['force_max_kN'])} kN {c['role']}" for c in chans]
                 or ["none"],
                 "spring": f"{fmt_num(d['parallel_spring_N_per_m'] / 1e6)} MN/m"
                 if d["parallel_spring_N_per_m"]

@@ -257,7 +257,7 @@ def _column_subtitle(graph: Any, column: str) -> str:
     from fmea.model import system as S
 
     members = [s for s in S.schemes(graph) if graph.nodes[S.scheme_id(s)]["column"] == column]
-    techs = list(dict.fromkeys(c["technology"] for s in members for c in S.channels(graph, s)))
+    techs = list(dict.fromkeys(t for s in members for c in S.channels(graph, s) for t in c["technologies"]))
     linkage = any(graph.nodes[n].get("kind") == "linkage" for s in members for n in graph.successors(S.scheme_id(s)))
     text = " + ".join(techs) + (", linkage" if linkage else "")
     if any(graph.nodes[S.scheme_id(s)]["dissimilar"] for s in members):

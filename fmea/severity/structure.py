@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from fmea.errors import FmeaInputError
@@ -51,13 +51,31 @@ def structure(spec: RunSpec) -> dict[str, Any]:
         "backup": sd.get("backup", "none"),
         "needed": int(sd.get("needed", 1) or 1),
         "channels": [
-            [c.get("role", "active"), c.get("technology"), c.get("force_max_kN")] for c in sd.get("channels") or []
+            [c.get("role", "active"), _technology(c), c.get("force_max_kN")] for c in sd.get("channels") or []
         ],
         "parallel_spring_N_per_m": sd.get("parallel_spring_N_per_m") or 0.0,
         "bushing_stiffness_N_per_m": sd.get("bushing_stiffness_N_per_m") or 0.0,
         "passive_stiffness_N_per_m": sd.get("passive_stiffness_N_per_m") or 0.0,
         "detection_delay_s": spec.failure_data.get("detection_delay_s") if spec.failure is not None else None,
     }
+
+
+def _technology(channel: Mapping[str, Any]) -> Any:
+    """A channel's technology: its id, or for one that differs by position the sorted
+    ``[position, technology]`` pairs."""
+    tech = channel.get("technology")
+    if tech is None and channel.get("technology_by_position"):
+        return sorted([str(p), str(t)] for p, t in channel["technology_by_position"].items())
+    return tech
+
+
+def _tech_text(tech: Any) -> str:
+    if isinstance(tech, list):
+        groups: dict[str, list[str]] = {}
+        for p, t in tech:
+            groups.setdefault(t, []).append(p)
+        return "(" + "; ".join(f"{t} at {', '.join(ps)}" for t, ps in groups.items()) + ")"
+    return str(tech)
 
 
 def _shown(name: str, value: Any) -> str:
@@ -69,7 +87,7 @@ def _shown(name: str, value: Any) -> str:
     if name == "channels":
         return (
             " + ".join(
-                f"{role} {tech}" + (f" {force:g} kN" if isinstance(force, (int, float)) else "")
+                f"{role} {_tech_text(tech)}" + (f" {force:g} kN" if isinstance(force, (int, float)) else "")
                 for role, tech, force in value
             )
             or "none"

@@ -387,7 +387,7 @@ class FmuSimulator(Simulator):
     def _position_values(self, spec: RunSpec) -> dict[str, Any]:
         """The values ``position_inputs`` give for ``spec``'s scheme, by FMU variable: at each
         mapped position whether it is actuated, the codes of the (first) active and stand-by
-        channels' technologies, the number of channels and the back-up's code — 0 (false)
+        channels' technologies there, the number of channels and the back-up's code — 0 (false)
         where the scheme has no actuator. A missing code, or two values for a variable
         positions share, is one located :class:`FmuError`."""
         o = self.options
@@ -421,9 +421,9 @@ class FmuSimulator(Simulator):
                 elif not on:
                     value = 0
                 elif quantity == "technology":
-                    value = code("technology_codes", o.technology_codes, str(active["technology"])) if active else 0
+                    value = code("technology_codes", o.technology_codes, _tech_at(active, position)) if active else 0
                 elif quantity == "standby_technology":
-                    value = code("technology_codes", o.technology_codes, str(standby["technology"])) if standby else 0
+                    value = code("technology_codes", o.technology_codes, _tech_at(standby, position)) if standby else 0
                 elif quantity == "channels":
                     value = len(channels)
                 else:
@@ -639,3 +639,10 @@ class FmuSimulator(Simulator):
                 spec, str(answer.get("error") or "the run failed"), bytes(err), str(answer.get("log") or "")
             )
         return answer
+
+
+def _tech_at(channel: Mapping[str, Any], position: str) -> str:
+    """The technology of a scheme channel's actuator at ``position`` (a channel's technology
+    may differ by position group: ``technology_by_position``)."""
+    by_position = channel.get("technology_by_position") or {}
+    return str(by_position.get(position) or channel.get("technology"))

@@ -129,6 +129,11 @@ class ActuatorLayout:
                 ) from None
             if role not in ("active", "standby"):
                 raise SimulationError(f"{location}.channels[{i}].role", f"{role!r}: expected active or standby")
+            if ch["technology"] is None:
+                raise SimulationError(
+                    f"{location}.channels[{i}].technology",
+                    "a technology per position group: this layout takes one technology per channel",
+                )
             if tech not in ("HSA", "EHA"):
                 raise SimulationError(
                     f"{location}.channels[{i}].technology", f"{tech!r}: this simulator models HSA and EHA"

@@ -108,14 +108,14 @@ class _Condition:
 class _RunSetup:
     """One run's own configuration (:meth:`VehicleSimulator._run_setup`): per axle box the
     traction rod and parallel spring [N/m], whether an actuator sits there and its fault mode;
-    per wheelset the linkage [N/m]; the servo (technology, force [kN]); the fault window
+    per wheelset the linkage [N/m]; the servo (technology, force [kN]) of each axle box; the fault window
     [m of the leading wheelset] and the hard-over direction on tangent track."""
 
     k_rod: np.ndarray
     k_par: np.ndarray
     has_act: np.ndarray
     k_link: np.ndarray
-    servo: tuple[str, float]
+    servo: tuple[tuple[str, float], ...]
     mode: np.ndarray
     f_from: float
     f_until: float
@@ -128,12 +128,26 @@ class _RunSetup:
             self.k_par.tolist(),
             self.has_act.tolist(),
             self.k_link.tolist(),
-            (self.servo[0].upper(), self.servo[1]),
+            _servo_text(self.servo),
             self.mode.tolist(),
             self.f_from,
             self.f_until,
             self.tangent_sign,
         )
+
+
+def _channel_technologies(channel: Mapping[str, Any], positions: list[str]) -> dict[str, str]:
+    """The technology of a scheme channel's actuator at each of ``positions``: its
+    ``technology_by_position`` where given, else its one ``technology``."""
+    by_position = channel.get("technology_by_position") or {}
+    return {p: str(by_position.get(p) or channel.get("technology")) for p in positions}
+
+
+def _servo_text(servo: tuple[tuple[str, float], ...]) -> tuple:
+    """The servos of the axle boxes as comparable values: one ``(technology, force)`` where
+    every box has the same servo, else the eight."""
+    boxes = tuple((tech.upper(), force) for tech, force in servo)
+    return boxes[0] if len(set(boxes)) == 1 else boxes
 
 
 def _creep_problem(creep: Any, grid: Any) -> tuple[str, str] | None:
@@ -410,8 +424,9 @@ class VehicleSimulator(Simulator):
             return f"back-up {sd.get('backup')!r} is not one of {', '.join(SUPPORTED_BACKUPS)}"
         channels = list(sd.get("channels") or [])
         for ch in channels:
-            if str(ch.get("technology", "")).upper() not in ("HSA", "EHA"):
-                return f"technology {ch.get('technology')!r} has no servo model here (HSA and EHA have)"
+            for tech in _channel_technologies(ch, positions).values():
+                if str(tech).upper() not in ("HSA", "EHA"):
+                    return f"technology {tech!r} has no servo model here (HSA and EHA have)"
         roles = [ch.get("role") for ch in channels]
         if channels and (roles.count("active") != 1 or roles.count("standby") > 1 or int(sd.get("needed", 1)) != 1):
             return "the vehicle models one active channel with at most one stand-by channel (no votes)"
@@ -590,7 +605,7 @@ class VehicleSimulator(Simulator):
         f_from = math.inf
         f_until = math.inf
         tsign = 1.0
-        servo = ("HSA", 20.0)
+        servo: tuple[tuple[str, float], ...] = (("HSA", 20.0),) * 8
         sd = spec.scheme_data
         positions = list(sd.get("positions") or [])
         if not positions:
@@ -598,7 +613,9 @@ class VehicleSimulator(Simulator):
             return _RunSetup(k_rod, k_par, has, k_link, servo, mode, f_from, f_until, tsign)
         active = [ch for ch in sd.get("channels", []) if ch.get("role", "active") == "active"] or list(sd["channels"])
         ch = active[0]
-        servo = (str(ch["technology"]), float(ch["force_max_kN"]))
+        techs = _channel_technologies(ch, positions)
+        force = float(ch["force_max_kN"])
+        servo = tuple((str(techs.get(name, techs[positions[0]])), force) for name in _BOXES)
         for name in positions:
             has[_BOXES.index(name)] = True
         for link in sd.get("linkages") or []:
@@ -668,7 +685,7 @@ class VehicleSimulator(Simulator):
                 irr = _irregularity(rp.irregularity_level, spec.seed, length + 40.0) if spec.irregularity else None
                 cache[key] = _track_values(layout, irr, grid, cond.hand)
             tv[b] = cache[key]
-        servo_par = [servo_params(*u.servo) for u in setups for _ in range(8)]
+        servo_par = [servo_params(*box) for u in setups for box in u.servo]
         cfg = BatchConfig(
             speed=np.full(B, cond.speed),
             track=TrackGrid(float(grid[0]), GRID_DS, tv),

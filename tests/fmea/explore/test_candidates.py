@@ -111,3 +111,39 @@ def test_the_declared_schemes_span_their_own_options(paper):
     # the linkage layout's channels are rated 40 kN in every declared scheme (C1-C3, AB3-linkage)
     values = candidate_values(space, picked(space, (1, 1, 0)))
     assert values["force_max_kN"] == 40.0
+
+
+def test_a_technology_per_group_enumerates_every_assignment(paper):
+    space = _space(
+        paper,
+        '[choices.tech]\nkind = "technology"\noptions = ["HSA", "EHA"]\nper_group = "wheelset"\n'
+        '[scheme]\nlayout = "both-sides"\n',
+    )
+    # by hand: 2 technologies for 4 wheelsets = 2**4 = 16, the 2 uniform ones first and named by their id
+    assert count_candidates(space) == 16
+    ids = [candidate_id(space, p) for p in enumerate_candidates(space)]
+    assert ids[:2] == ["tech=HSA", "tech=EHA"] and len(set(ids)) == 16
+    assert "tech=w1:EHA+w2:HSA+w3:HSA+w4:HSA" in ids
+    picks = next(p for p in enumerate_candidates(space) if candidate_id(space, p) == "tech=w1:EHA+w2:HSA+w3:HSA+w4:HSA")
+    (channel,) = candidate_scheme(paper, candidate_values(space, picked(space, picks)), "c").channels
+    assert channel.technology_at("w1-right") == "EHA" and channel.technology_at("w2-left") == "HSA"
+
+
+@pytest.mark.parametrize(
+    "choice, words",
+    [
+        ('kind = "layout"\noptions = ["both-sides"]\nper_group = "bogie"', "only a technology choice"),
+        ('kind = "technology"\noptions = ["HSA"]\nper_group = "bogy"', "unknown group kind 'bogy'"),
+        ('kind = "technology"\noptions = ["HSA", "EHA"]\nper_group = "side"', None),
+    ],
+)
+def test_a_wrong_per_group_is_one_located_line(paper, choice, words):
+    text = f'[choices.c]\n{choice}\n[scheme]\nlayout = "both-sides"\ntechnology = "HSA"\n'
+    if words is None:
+        assert count_candidates(_space(paper, text)) == 4  # 2 technologies for 2 sides
+        return
+    from fmea.errors import StudyError
+
+    with pytest.raises(StudyError) as err:
+        _space(paper, text)
+    assert "choices.c" in str(err.value) and words in str(err.value)

@@ -74,7 +74,7 @@ def _check_equal_to_declared(rows: list[dict[str, str]], study: str | None, seve
                 assert float(value) == cells[(sid, key.split(":", 1)[1])], (sid, key)
             elif key.startswith("objective:hazard:"):
                 assert float(value) == hazards.get((key.split(":", 2)[2], sid), 0.0), (sid, key)
-            elif key == "objective:total_rpn" and row["evaluated"] == "full":
+            elif key == "objective:total_rpn" and row["evaluated"] == "full" and severity:
                 assert assessed[sid] and int(value) == totals[sid], sid
         if sid in lof:
             assert float(row["loss_of_function_per_h"]) == lof[sid]
@@ -225,3 +225,65 @@ def test_export_study_writes_the_space_back(tmp_path):
     code, _, err = run_cli("export-study", str(LOCO), "--out", str(out))
     assert code == 0, err
     assert load_study(out).design_space == load_study(LOCO).design_space
+
+
+MIXED = """
+[schemes.M1]
+layout = "both-sides"
+bushing_stiffness_N_per_m = 50e6
+channels = [{ role = "active", technology = { bogie = { front = "EHA", rear = "HSA" } } }]
+
+[schemes.M3]
+layout = "both-sides"
+backup = "redundant"
+bushing_stiffness_N_per_m = 50e6
+channels = [
+    { role = "active", technology = { bogie = { front = "EHA", rear = "HSA" } } },
+    { role = "standby", technology = "HSA" },
+]
+"""
+PER_BOGIE = """
+[choices.tech]
+kind = "technology"
+options = ["HSA", "EHA"]
+per_group = "bogie"
+[choices.backup]
+options = ["none", "standby:HSA", "standby"]
+[scheme]
+layout = "both-sides"
+bushing_stiffness_N_per_m = 50e6
+[costs.price]
+per_actuator = { HSA = 3.0, EHA = 5.0 }
+per_channel = { HSA = 20.0, EHA = 2.0 }
+[objectives]
+minimise = ["cost:price", "hazard:H01", "hazard:H03", "actuators"]
+"""
+
+
+def test_a_technology_per_bogie_explored_and_equal_to_the_declared_schemes(study_copy, tmp_path):
+    (study_copy / "schemes.toml").write_text((study_copy / "schemes.toml").read_text() + MIXED)
+    (study_copy / "design-space.toml").write_text(PER_BOGIE)
+    out = tmp_path / "explore"
+    code, _, err = run_cli("explore", str(study_copy), "--out", str(out))
+    assert code == 0, err
+    rows = _check_front(out)
+    # by hand: 2 technologies for 2 bogies = 4 options × 3 back-ups
+    assert len(rows) == 12
+    by_id = {r["candidate"]: r for r in rows}
+    assert by_id["tech=front:EHA+rear:HSA/backup=none"]["equals_scheme"] == "M1"
+    assert by_id["tech=front:EHA+rear:HSA/backup=standby:HSA"]["equals_scheme"] == "M3"
+    assert by_id["tech=EHA/backup=none"]["equals_scheme"] == "B1"
+    # the cost by hand: 4 EHA actuators × 5 + 4 HSA actuators × 3 + one channel with parts of each (2 + 20)
+    assert float(by_id["tech=front:EHA+rear:HSA/backup=none"]["objective:cost:price"]) == 4 * 5 + 4 * 3 + 2 + 20
+    assert _check_equal_to_declared(rows, str(study_copy), None) >= 3
+
+
+def test_the_declared_schemes_span_a_technology_per_bogie(study_copy, tmp_path):
+    (study_copy / "schemes.toml").write_text((study_copy / "schemes.toml").read_text() + MIXED)
+    out = tmp_path / "explore"
+    code, _, err = run_cli("explore", str(study_copy), "--span-declared", "--out", str(out))
+    assert code == 0, err
+    rows = _csv(out / "candidates.csv")
+    assert {r["tech"] for r in rows} == {"HSA", "EHA", "front:HSA+rear:EHA", "front:EHA+rear:HSA"}
+    assert {"M1", "M3", "A1", "B1"} <= {r["equals_scheme"] for r in rows}
+    assert _check_equal_to_declared(rows, str(study_copy), None) >= 13
