@@ -33,7 +33,10 @@ def _space(args: argparse.Namespace, study: Any) -> tuple[Any, Path | None]:
         path = Path(args.space)
         data = parse_design_space(path, _read_toml(path))
     elif study.design_space is not None:
-        path = Path(study.path or ".") / FILE
+        from fmea.model.study import WORKBOOK_SUFFIXES
+
+        folder = Path(study.path or ".")
+        path = folder if folder.suffix.lower() in WORKBOOK_SUFFIXES else folder / FILE  # a workbook: its sheet
         data = study.design_space
     space = design_space_of(study, data, str(path)) if data is not None else None
     if args.span_declared:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -335,6 +335,10 @@ def _cover(wb: Any, analysis: Analysis, st: Mapping[str, Any]) -> None:
             "the revision history, oldest first: the last row is the current revision; add a row for a new one",
         ),
         (L.FAULT_TREES, "the study's own fault trees (JSON), when it has any"),
+        (
+            L.DESIGN_SPACE,
+            "the design space fmea explore searches (design-space.toml), one field per row, when the study has one",
+        ),
         (L.REFERENCE, "published reference results the report validates against, when the study has any"),
         (L.OCCURRENCE, "results: probability per hour and rank per scheme and failure case"),
         (
@@ -358,6 +362,7 @@ def _cover(wb: Any, analysis: Analysis, st: Mapping[str, Any]) -> None:
     ):
         if (
             (name == L.FAULT_TREES and not study.fault_trees)
+            or (name == L.DESIGN_SPACE and study.design_space is None)
             or (name == L.REFERENCE and not study.reference)
             or (name == L.TARGETS and not analysis.targets)
         ):
@@ -1026,6 +1031,56 @@ def _fault_tree_sheet(wb: Any, study: Study, st: Mapping[str, Any]) -> None:
         _reference_sheet(wb, study.reference, st)
 
 
+def _design_space_sheet(wb: Any, study: Study, st: Mapping[str, Any]) -> None:
+    """The design space, one field per row as design-space.toml names it (``choices.tech.options``),
+    the fields the loader fills in left out, lists as comma-separated items, and what each
+    field is beside it."""
+    if study.design_space is None:
+        return
+    from fmea.formats.toml_study import complete, json_copy, strip
+    from fmea.model import formats as F
+
+    data = strip(F.DESIGN_SPACE.root, complete(F.DESIGN_SPACE, json_copy(study.design_space)))
+    ws = new_sheet(wb, L.DESIGN_SPACE)
+    for j, (head, width) in enumerate(zip(L.DESIGN_SPACE_HEADER, (44, 40, 90)), start=1):
+        ws.cell(row=1, column=j, value=head).font = st["bold"]
+        ws.column_dimensions["ABC"[j - 1]].width = width
+    for r, (path, value, doc) in enumerate(_space_rows(F.DESIGN_SPACE.root, data, ""), start=2):
+        set_text(ws.cell(row=r, column=1), path)
+        cell = ws.cell(row=r, column=2)
+        if isinstance(value, bool):
+            set_text(cell, "true" if value else "false")
+        elif isinstance(value, (list, tuple)):
+            set_text(cell, ", ".join(repr(v) if isinstance(v, float) else str(v) for v in value))
+        elif isinstance(value, str):
+            set_text(cell, value)
+        else:
+            cell.value = value
+        set_text(ws.cell(row=r, column=3), doc)
+        ws.cell(row=r, column=3).alignment = st["wrap"]
+
+
+def _space_rows(node: Any, data: Any, path: str) -> Iterator[tuple[str, Any, str]]:
+    """(field path, value, what the field is) of every leaf of ``data``, in the schema's shape."""
+    from fmea.model.schema import Choice, FreeTable, IdMap, Table
+
+    def join(key: Any) -> str:
+        return f"{path}.{key}" if path else str(key)
+
+    if isinstance(node, Table) and isinstance(data, Mapping):
+        for k, v in data.items():
+            yield from _space_rows(node.fields.get(k), v, join(k))
+    elif isinstance(node, IdMap) and isinstance(data, Mapping):
+        for k, v in data.items():
+            yield from _space_rows(node.item, v, join(k))
+    elif isinstance(node, FreeTable) and isinstance(data, Mapping):
+        for k, v in data.items():
+            yield join(k), v, " ".join(node.doc.split())
+    else:
+        doc = (node.meaning if isinstance(node, Choice) and node.meaning else node.doc) if node is not None else ""
+        yield path, data, " ".join(doc.split())
+
+
 def _reference_sheet(wb: Any, reference: Mapping[str, Any], st: Mapping[str, Any]) -> None:
     """The published reference results as a table: source, label and tolerance above it, then
     one row per compared value (kind occurrence, rpn or severity)."""
@@ -1461,6 +1516,7 @@ def build_workbook(analysis: Analysis, folder: str | Path | None = None) -> Work
     _hazard_log_sheet(wb, study, st)
     _revisions_sheet(wb, study, st)
     _fault_tree_sheet(wb, study, st)
+    _design_space_sheet(wb, study, st)
     _results_sheets(wb, analysis, rows, st)
     _protect_results(wb)
     _page_setup(wb)

@@ -947,6 +947,81 @@ class _Reader:
             data.setdefault("redundancy", {})["ccf_groups"] = groups
         cells.setdefault("redundancy.ccf_groups", f"{L.COMMON_CAUSE}!A1")
 
+    def design_space(self) -> tuple[dict[str, Any] | None, _CellFields]:
+        """The Design space sheet as design-space.toml's data (validated; its references to
+        the study are checked by :func:`fmea.model.designspace.design_space_of`), and the
+        reader that names its cells; ``None`` without the sheet."""
+        from fmea.model.schema import validate
+
+        cells: dict[str, str] = {}
+        fields = self.fields(cells, f"{L.DESIGN_SPACE}!A1")
+        if L.DESIGN_SPACE not in self.wb.sheetnames:
+            return None, fields
+        rows = self.cells(L.DESIGN_SPACE)
+        header = tuple(_text(v) for v in rows.get(1, ()))[: len(L.DESIGN_SPACE_HEADER)]
+        if header[:2] != L.DESIGN_SPACE_HEADER[:2]:
+            raise StudyError(
+                f"{self.book}: {L.DESIGN_SPACE}!A1",
+                f"expected the header {', '.join(L.DESIGN_SPACE_HEADER)} in row 1",
+            )
+        data: dict[str, Any] = {}
+        for r in sorted(k for k in rows if k > 1):
+            key, value = _pair(rows[r])
+            if _empty(key) and _empty(value):
+                continue
+            where = f"{self.book}: {L.DESIGN_SPACE}!A{r}"
+            if _empty(key):
+                raise StudyError(where, "a value without a field: expected the field's path, e.g. choices.tech.options")
+            path = str(_text(key)).strip()
+            parts = path.split(".")
+            if any(not p.strip() for p in parts):
+                raise StudyError(where, f"expected a field path of names joined by dots, got {path!r}")
+            if _empty(value):
+                raise StudyError(
+                    f"{self.book}: {L.DESIGN_SPACE}!B{r}",
+                    f"missing: {path} has no value (delete the row to leave the field out)",
+                )
+            node = data
+            for depth, part in enumerate(parts[:-1]):
+                node = node.setdefault(part, {})
+                if not isinstance(node, dict):
+                    raise StudyError(where, f"{'.'.join(parts[: depth + 1])} has a value of its own on an earlier row")
+                cells.setdefault(".".join(parts[: depth + 1]), f"{L.DESIGN_SPACE}!A{r}")
+            if parts[-1] in node:
+                raise StudyError(where, f"{path} is given twice (again on this row)")
+            if parts[-1] in L.DESIGN_SPACE_LISTS:
+                items = [value] if not isinstance(value, str) else [v.strip() for v in value.split(",")]
+                if any(isinstance(v, str) and not v for v in items):
+                    raise StudyError(
+                        f"{self.book}: {L.DESIGN_SPACE}!B{r}", "an empty item: expected items joined by commas"
+                    )
+                value = items
+                for i in range(len(items)):
+                    cells[f"{path}[{i}]"] = f"{L.DESIGN_SPACE}!B{r}"
+            elif parts[-1] in L.DESIGN_SPACE_FLAGS and isinstance(value, str):
+                flag = value.strip().lower()
+                value = {"true": True, "false": False, "=true()": True, "=false()": False}.get(flag, value)
+            elif isinstance(value, str):
+                value = value.strip()
+            node[parts[-1]] = value
+            cells[path] = f"{L.DESIGN_SPACE}!B{r}"
+        for cid, choice in (data.get("choices") or {}).items():
+            if not isinstance(choice, dict) or not isinstance(choice.get("options"), list):
+                continue
+            kind = choice.get("kind") or cid
+            if kind in ("layout", "technology", "backup"):
+                continue
+            numbers = []
+            for item in choice["options"]:
+                try:
+                    numbers.append(float(item) if isinstance(item, str) else item)
+                except ValueError:
+                    raise fields.err(
+                        f"choices.{cid}.options", f"expected numbers joined by commas ({kind}), got {item!r}"
+                    ) from None
+            choice["options"] = numbers
+        return validate(F.DESIGN_SPACE.root, data, "", fields), fields
+
     def fault_trees(self) -> dict[str, Any]:
         data = self._json(L.FAULT_TREES, "the fault trees")
         if data is None:
@@ -1196,6 +1271,12 @@ class _Reader:
         )
         check_common_cause(study, settings_fields.err)
         check_hazards(study, hazard_fields.err)
+        space, space_fields = self.design_space()
+        if space is not None:  # its references to the study checked now, at their cells
+            from fmea.model.designspace import design_space_of
+
+            study = replace(study, design_space=space)
+            design_space_of(study, space, f"{self.book}: {L.DESIGN_SPACE}", fields=space_fields)
         study = in_row_order(study)
         self._note_defaults()
         if study.fault_trees:

@@ -99,7 +99,16 @@ RESULT_SHEETS = (OCCURRENCE, HAZARD, TARGETS, HAZARD_VERDICTS, APPORTIONMENT, SE
 #: Input sheets a workbook may lack: the hazard log (none then), the risk matrix (then the
 #: bundled study's, with a note), the common-cause groups (none declared) and the revision
 #: history (the study's revision alone) — a workbook written before the toolkit had them.
-OPTIONAL_INPUT_SHEETS = (HAZARD_LOG, RISK_MATRIX, COMMON_CAUSE, REVISIONS)
+#: The design space ``fmea explore`` searches (design-space.toml): one row per field.
+DESIGN_SPACE = "Design space"
+#: Its columns: the field's path as in design-space.toml, its value, and what it is (not read).
+DESIGN_SPACE_HEADER = ("field", "value", "what it is")
+#: Fields whose value is a list, written as comma-separated items in one cell.
+DESIGN_SPACE_LISTS = ("options", "minimise", "backups")
+#: Fields that are true or false, written as the text ``true`` / ``false`` (a spreadsheet's own
+#: booleans are read too, and the ``=TRUE()`` / ``=FALSE()`` LibreOffice saves them as).
+DESIGN_SPACE_FLAGS = ("targets_met", "no_flagged_rows")
+OPTIONAL_INPUT_SHEETS = (HAZARD_LOG, RISK_MATRIX, COMMON_CAUSE, REVISIONS, DESIGN_SPACE)
 TOOL_SHEETS = (*INPUT_SHEETS, *OPTIONAL_INPUT_SHEETS, FAULT_TREES, REFERENCE, *RESULT_SHEETS)
 
 

@@ -196,11 +196,12 @@ def parse_design_space(path: Path | str, data: Mapping[str, Any]) -> dict[str, A
     return validate(F.DESIGN_SPACE.root, data, "", _Fields(path))
 
 
-def design_space_of(study: Study, data: Mapping[str, Any], origin: str) -> DesignSpace:
+def design_space_of(study: Study, data: Mapping[str, Any], origin: str, fields: Any = None) -> DesignSpace:
     """The design space of validated file data, every reference checked against the study:
     layouts with positions, technologies, back-ups, cost technologies, objective and hazard
-    names. Errors name ``origin`` (the file) and the field."""
-    f = _Fields(origin)
+    names. Errors name ``origin`` (the file) and the field, or are ``fields``'s (a reader with
+    ``err(field_path, message)``: a workbook's names the cell)."""
+    f = fields if fields is not None else _Fields(origin)
     choices = []
     kinds: dict[str, str] = {}
     for cid, raw in data["choices"].items():

@@ -149,3 +149,16 @@ def test_a_workbook_saved_by_libreoffice_reads_back_as_the_same_study(tmp_path):
         assert sheet_rows(ws, str(saved)) == theirs
     finally:
         wb.close()
+
+
+@pytest.mark.slow
+def test_the_design_space_sheet_saved_by_libreoffice_reads_back(tmp_path):
+    """LibreOffice saves the sheet's true/false as formulas (``=FALSE()``) and its numbers as
+    its own: the space read from its copy is the folder's."""
+    from fmea.excel import read_workbook
+    from fmea.excel.export import write_study_workbook
+    from fmea.model.study import load_study_folder
+
+    loco = load_study_folder(Path(__file__).resolve().parents[3] / "worksheets" / "locomotive")
+    book = write_study_workbook(loco, tmp_path / "loco.xlsx")
+    assert read_workbook(_recalculated(book, tmp_path)).design_space == loco.design_space
