@@ -473,7 +473,7 @@ class Study:
             "architecture": plain(self.architecture),
             "technologies": plain(self.technologies),
             "failures": plain(self.failures),
-            "schemes": plain(self.schemes),
+            "schemes": _schemes_data(plain(self.schemes)),
             "conditions": plain(self.conditions),
             "scales": {n: getattr(self.scales, n).to_dict() for n in ("occurrence", "severity", "detection")},
             "action_priority": self.action_priority.to_dict(),
@@ -503,6 +503,17 @@ class Study:
         exported from it hash the same)."""
         blob = json.dumps(self.to_data(), sort_keys=True, separators=(",", ":"), default=str)
         return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _schemes_data(schemes: dict[str, Any]) -> dict[str, Any]:
+    """The schemes' plain data with a channel of one technology as its four fields (id, role,
+    technology, force): the per-group fields only where the technology differs by group, so
+    that a study of one-technology channels hashes as those four fields say."""
+    for scheme in schemes.values():
+        for channel in scheme["channels"]:
+            if channel["by_group"] is None:
+                del channel["by_group"], channel["at_positions"]
+    return schemes
 
 
 # --------------------------------------------------------------------------- reading

@@ -225,3 +225,12 @@ def test_a_wrong_workbook_cell_is_named(mixed, tmp_path):
     with pytest.raises(StudyError) as err:
         load_any(tmp_path / "book.xlsx")
     assert f"Channels!D{row[3].row}" in str(err.value) and "GROUP-KIND: GROUP=TECH" in str(err.value)
+
+
+def test_a_one_technology_channel_hashes_as_its_four_fields(mixed):
+    """A study's input hash is what its results are recorded under (provenance, workbooks, the
+    results store): a channel of one technology is its id, role, technology and force there,
+    and only a channel whose technology differs by group carries the groups."""
+    schemes = mixed.to_data()["schemes"]
+    assert set(schemes["A1"]["channels"][0]) == {"id", "role", "technology", "force_max_kN"}
+    assert schemes["M1"]["channels"][0]["by_group"] == ["bogie", [["front", "EHA"], ["rear", "HSA"]]]
