@@ -674,7 +674,7 @@ def candidate_study(
         trees = {**trees, "trees": new_trees}
     redundancy = study.redundancy
     if beta is not None:
-        dissimilar = {sch.dissimilar for sch, _ in schemes.values() if sch.backup == "redundant"}
+        dissimilar = {not sch.beta_identical for sch, _ in schemes.values() if sch.backup == "redundant"}
         if len(dissimilar) > 1:
             raise ValueError("a β for identical and dissimilar candidates at once")
         if dissimilar == {True}:

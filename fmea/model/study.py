@@ -242,6 +242,18 @@ class Scheme:
     detection_delay_s: float = 0.0
 
     @property
+    def beta_identical(self) -> bool:
+        """Whether its channels' common cause takes ``beta_identical``: channels of one
+        technology; and a scheme with a technology per position group where, at some position,
+        two channels are of one technology (the conservative β, as its trees take it)."""
+        if not self.dissimilar:
+            return True
+        if not any(c.mixed for c in self.channels):
+            return False
+        positions = next(c for c in self.channels if c.mixed).at_positions
+        return any(len({c.technology_at(p) for c in self.channels}) < len(self.channels) for p, _ in positions)
+
+    @property
     def dissimilar(self) -> bool:
         """True if, at some position, the channels there are of more than one technology."""
         if not any(c.mixed for c in self.channels):

@@ -133,7 +133,7 @@ def sil_text(sil: int | None, none: str = "THR") -> str:
 def pair_beta(study: Study, scheme: Scheme) -> float:
     """The common-cause β of a scheme's redundant positions: lower for dissimilar channels."""
     r = study.redundancy
-    return r.beta_dissimilar if scheme.dissimilar else r.beta_identical
+    return r.beta_identical if scheme.beta_identical else r.beta_dissimilar
 
 
 # --------------------------------------------------------------------------- building

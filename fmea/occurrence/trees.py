@@ -278,12 +278,15 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
     q = lambda rate: exposure_unavailability(rate, T)  # noqa: E731 - a one-line map, rate to probability
     tree = FaultTree(name=f"{scheme} / loss of function at a position")
     added: set[str] = set()
+    chans = [c for c in g.successors(S.scheme_id(scheme)) if g.nodes[c].get("kind") == "channel"]
+    mixed = any(len(g.nodes[c]["technologies"]) > 1 for c in chans)
 
     def coupled(groups: list[list[str]], tag: str) -> list[list[str]]:
         """Events of each member, with a CCF event for each common-cause group that couples them."""
         betas = {}
         for grp, items in couplings(g, groups).items():
-            b = beta if beta is not None else group_beta(g, grp, _coupled_technologies(g, items), redundancy)
+            techs = _coupled_technologies(g, items) if mixed else {g.nodes[e]["technology"] for _, e in items}
+            b = beta if beta is not None else group_beta(g, grp, techs, redundancy)
             if b > 0:
                 betas[grp] = (b, items)
         split = {e: b for b, items in betas.values() for _, e in items}
@@ -333,7 +336,6 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
                 out[k].append(cid)
         return out
 
-    chans = [c for c in g.successors(S.scheme_id(scheme)) if g.nodes[c].get("kind") == "channel"]
     shared_events = coupled([[e for e in S.owned_events(g, c)] for c in chans], f"{S.scheme_id(scheme)}/channels")
     vehicle = S.owned_events(g, S.vehicle_id(scheme))
     for e in vehicle:
@@ -385,10 +387,10 @@ def hazard_tree(g: nx.DiGraph, hazard: str, redundancy: Any, beta: float | None 
 
 
 def _coupled_technologies(g: nx.DiGraph, items: list[tuple[int, str]]) -> set[str]:
-    """The technologies a common-cause group couples at one level, for its β: one technology
-    where two members have a part of it in the group (identical parts are coupled, as in a
-    channel whose technology differs by position group and a stand-by of one of them), else
-    every technology of the coupled parts."""
+    """The technologies a common-cause group couples at one level of a scheme with a technology
+    per position group, for its β: one technology where two members have a part of it in the
+    group (identical parts are coupled somewhere, as the rear bogie's HSA over an HSA stand-by),
+    else every technology of the coupled parts."""
     members: dict[str, set[int]] = {}
     for k, e in items:
         members.setdefault(g.nodes[e]["technology"], set()).add(k)

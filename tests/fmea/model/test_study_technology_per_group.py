@@ -234,3 +234,19 @@ def test_a_one_technology_channel_hashes_as_its_four_fields(mixed):
     schemes = mixed.to_data()["schemes"]
     assert set(schemes["A1"]["channels"][0]) == {"id", "role", "technology", "force_max_kN"}
     assert schemes["M1"]["channels"][0]["by_group"] == ["bogie", [["front", "EHA"], ["rear", "HSA"]]]
+
+
+def test_the_beta_is_the_identical_one_where_identical_parts_meet(study_copy):
+    crossed = (
+        '\n[schemes.X3]\nlayout = "both-sides"\nbackup = "redundant"\nchannels = [\n'
+        '    { role = "active", technology = { bogie = { front = "EHA", rear = "HSA" } } },\n'
+        '    { role = "standby", technology = { bogie = { front = "HSA", rear = "EHA" } } },\n]\n'
+    )
+    study = load_study(_with(study_copy, MIXED + crossed))
+    r = study.redundancy
+    assert study.schemes["M3"].beta_identical  # the rear bogie: HSA over an HSA stand-by
+    assert not study.schemes["X3"].beta_identical  # EHA over HSA and HSA over EHA everywhere
+    assert not study.schemes["AB3"].beta_identical and study.schemes["A3"].beta_identical
+    g = S.build_system_graph(study)
+    beta = {g.nodes[h]["scheme"]: g.nodes[h]["beta"] for h in S.nodes_of_kind(g, "hazard")}
+    assert (beta["M3"], beta["X3"], beta["AB3"]) == (r.beta_identical, r.beta_dissimilar, r.beta_dissimilar)
