@@ -3,7 +3,8 @@
     python benchmarks/startup.py [--models FOLDER] [--repeats 7] [--against OLD_CHECKOUT]
 
 Every figure is a whole process (what a user waits for), the median of ``--repeats`` runs, each
-command run in turn with the others so that load on the machine falls on all of them alike:
+command run in turn with the others so that load on the machine falls on all of them alike, with
+Python's bytecode caches in place as an installed package has them:
 
 * ``python -c pass`` (the interpreter alone), ``fmea --help``, ``fmea fta --help`` and
   ``fmea occurrence`` (the bundled study), with the start-up over the interpreter;
@@ -77,11 +78,16 @@ def main() -> None:
     work = tempfile.mkdtemp(prefix="fmea-startup-")
     py = sys.executable
     fmea = [py, "-m", "fmea.cli"]
-    new_env = dict(os.environ)
+    # Python's bytecode caches, as an installed package has them (pip compiles them at install;
+    # an editable checkout writes them at first import): the untimed first run writes them. A
+    # machine that sets PYTHONDONTWRITEBYTECODE would otherwise compile every module from
+    # source in every timed run.
+    base_env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    new_env = dict(base_env)
     new_env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])
     trees = {"new": new_env}
     if args.against:
-        old_env = dict(os.environ)
+        old_env = dict(base_env)
         old_env["PYTHONPATH"] = os.pathsep.join(
             [str(Path(args.against).resolve()), *filter(None, [os.environ.get("PYTHONPATH")])]
         )
@@ -154,6 +160,7 @@ def main() -> None:
     base = med[("python -c pass", "-")]
 
     print(f"whole-process medians of {args.repeats} alternating runs, ms (start-up = over python -c pass)")
+    print("bytecode caches written by the untimed first run and used (PYTHONDONTWRITEBYTECODE unset)")
     print(f"{'command':36} {'new':>9} {'start-up':>9}" + (f" {'old':>9} {'old/new':>8}" if args.against else ""))
     for label, kind, _ in jobs:
         if kind == "plain":
