@@ -7,8 +7,9 @@ lookup table; later runs load both from their caches (the package's ``__pycache_
 round clones this checkout's HEAD into a new folder — no ``__pycache__`` anywhere, so nothing
 compiled or cached — and runs ``fmea run --out DIR`` there twice with the interpreter running
 this script (put first on ``PYTHONPATH``), each time with a new empty ``XDG_CACHE_HOME`` so
-that both runs simulate every run (no results store carried over): the first is the cold
-run, the second the warm one. It prints wall and CPU time of each and the difference, against
+that both runs simulate every run (no results store carried over), and with Python's bytecode
+caches written (``PYTHONDONTWRITEBYTECODE`` unset): the first is the cold run, which compiles the
+package's bytecode too, the second the warm one. It prints wall and CPU time of each and the difference, against
 the target: the cold run within 10 s of the warm one. With ``--against`` each round does the
 same for that checkout, alternately.
 """
@@ -40,6 +41,9 @@ def _run(tree: Path, work: Path, tag: str) -> tuple[float, float]:
     env["PYTHONPATH"] = str(tree)
     env["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="xdg-", dir=work)
     env.pop("NUMBA_CACHE_DIR", None)
+    # Python's bytecode caches as a user's machine has them: the first run writes the package's,
+    # the warm run loads them (a machine that sets this would compile every module in every run)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = work / f"out-{tag}"
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
