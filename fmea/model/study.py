@@ -1370,6 +1370,37 @@ def _check_references(study: Study, files: Mapping[str, Any]) -> None:
                 raise ft.err(
                     f"{where}.hazard", f"scheme {target['scheme']} is not redundant: it has no loss-of-function hazard"
                 )
+    _note_partly_modelled(study, ft)
+
+
+def _note_partly_modelled(study: Study, ft: Any) -> None:
+    """A note for an own tree that models a failure case (or the loss of function) in several
+    schemes but not in every scheme that has it, no other own tree modelling it there: those
+    schemes keep the generated tree, which is easily a scheme added after the tree was written."""
+    trees = study.fault_trees.get("trees", {})
+    modelled: dict[str, set[str]] = {}
+    by_tree: dict[tuple[str, str], list[str]] = {}
+    for tid, tree in trees.items():
+        for target in tree["model_of"]:
+            what = LOSS_OF_FUNCTION if target["hazard"] else target["failure"]
+            modelled.setdefault(what, set()).add(target["scheme"])
+            by_tree.setdefault((tid, what), []).append(target["scheme"])
+    active = [s.id for s in study.schemes.values() if s.channels]
+    redundant = [s.id for s in study.schemes.values() if s.backup == "redundant"]
+    for (tid, what), schemes in by_tree.items():
+        everyone = redundant if what == LOSS_OF_FUNCTION else active
+        missing = [s for s in everyone if s not in modelled[what]]
+        if len(set(schemes)) < 2 or not missing:
+            continue
+        kind = "redundant schemes" if what == LOSS_OF_FUNCTION else "schemes with actuators"
+        note = ft.err(
+            f"trees.{tid}.model_of",
+            f"models {what} in {len(set(schemes))} of the {len(everyone)} {kind}; "
+            f"{', '.join(missing)} {'keeps' if len(missing) == 1 else 'keep'} the generated tree "
+            f"(add {'it' if len(missing) == 1 else 'them'} to model_of where this tree is "
+            f"{'its' if len(missing) == 1 else 'their'} model too)",
+        )
+        warnings.warn(str(note), FmeaNote, stacklevel=3)
 
 
 def check_size(study: Study, schemes: Any, failures: Any) -> None:

@@ -76,3 +76,26 @@ def test_a_loss_of_function_cause_without_a_redundant_scheme_is_noted(study_copy
         "loss of function is the hazard of a redundant scheme's channels"
     ]
     assert study.hazards["H03"].causes == ("zero-force-all", "loss-of-function")
+
+
+def test_a_scheme_an_own_tree_leaves_out_is_noted(tmp_path):
+    """The locomotive's curvature-vote tree models inverse-all in every declared scheme; a scheme
+    added without it gets the generated tree, and a note says so."""
+    import shutil
+
+    from tests.conftest import ROOT
+
+    folder = tmp_path / "loco"
+    shutil.copytree(ROOT / "worksheets" / "locomotive", folder)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load_study(folder)
+    assert not [w for w in caught if "model_of" in str(w.message)]
+    with open(folder / "schemes.toml", "a") as fh:
+        fh.write('\n[schemes.LX]\nlayout = "all-axle-boxes"\nchannels = [{ role = "active", technology = "EMA" }]\n')
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load_study(folder)
+    notes = [str(w.message) for w in caught if issubclass(w.category, FmeaNote) and "model_of" in str(w.message)]
+    assert len(notes) == 1
+    assert "trees.curvature-vote.model_of" in notes[0] and "LX keeps the generated tree" in notes[0]
