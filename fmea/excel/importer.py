@@ -951,6 +951,7 @@ class _Reader:
         """The Design space sheet as design-space.toml's data (validated; its references to
         the study are checked by :func:`fmea.model.designspace.design_space_of`), and the
         reader that names its cells; ``None`` without the sheet."""
+        from fmea.model.designspace import TEXT_KINDS
         from fmea.model.schema import validate
 
         cells: dict[str, str] = {}
@@ -1009,7 +1010,7 @@ class _Reader:
             if not isinstance(choice, dict) or not isinstance(choice.get("options"), list):
                 continue
             kind = choice.get("kind") or cid
-            if kind in ("layout", "technology", "backup"):
+            if kind in TEXT_KINDS:
                 continue
             numbers = []
             for item in choice["options"]:

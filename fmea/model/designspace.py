@@ -15,6 +15,7 @@ that every declared scheme is one of its candidates.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections import Counter
@@ -330,22 +331,14 @@ def _per_group_options(study: Study, f: _Fields, kind: str, techs: list[Any], wh
     """Every assignment of the technologies ``techs`` to the groups of ``kind``, in order: the
     ones that give every group one technology first, as that technology's id (the same design
     as a choice without groups), then the mixed ones as :data:`TechnologyByGroup`."""
-    import itertools
-
     from fmea.bounds import MAX_DESIGN_OPTIONS
+    from fmea.model.study import group_names
 
     arch = study.architecture
-    kinds = arch.group_kinds()
-    if kind not in kinds:
-        raise f.err(
-            where,
-            f"unknown group kind {kind!r}{suggestion(kind, list(kinds))} (architecture.toml's positions have: "
-            f"{', '.join(kinds) or 'none'})",
-        )
+    names = group_names(arch, kind, where, f)
     missing = [p for p, pos in arch.positions.items() if kind not in pos.groups]
     if missing:
         raise f.err(where, f"position {missing[0]} is in no {kind}: every position needs one to choose per {kind}")
-    names = list(dict.fromkeys(pos.groups[kind] for pos in arch.positions.values()))
     n = len(techs) ** len(names)
     if n > MAX_DESIGN_OPTIONS:
         raise f.err(

@@ -17,6 +17,7 @@ study's structure.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -203,7 +204,11 @@ class Channel:
         """The technology of the channel's actuator at ``position``."""
         if self.by_group is None:
             return self.technology
-        return dict(self.at_positions)[position]
+        return self._by_position[position]
+
+    @functools.cached_property
+    def _by_position(self) -> dict[str, str]:
+        return dict(self.at_positions)
 
     @property
     def technologies(self) -> tuple[str, ...]:
@@ -250,16 +255,20 @@ class Scheme:
             return True
         if not any(c.mixed for c in self.channels):
             return False
-        positions = next(c for c in self.channels if c.mixed).at_positions
-        return any(len({c.technology_at(p) for c in self.channels}) < len(self.channels) for p, _ in positions)
+        return any(len(techs) < len(self.channels) for techs in self._technologies_per_position())
 
     @property
     def dissimilar(self) -> bool:
         """True if, at some position, the channels there are of more than one technology."""
-        if not any(c.mixed for c in self.channels):
-            return len({c.technology for c in self.channels}) > 1
-        positions = next(c for c in self.channels if c.mixed).at_positions
-        return any(len({c.technology_at(p) for c in self.channels}) > 1 for p, _ in positions)
+        return any(len(techs) > 1 for techs in self._technologies_per_position())
+
+    def _technologies_per_position(self) -> list[set[str]]:
+        """The channels' technologies at each position (one set for a scheme whose channels
+        each have one technology: it is the same everywhere)."""
+        mixed = next((c for c in self.channels if c.mixed), None)
+        if mixed is None:
+            return [{c.technology for c in self.channels}]
+        return [{c.technology_at(p) for c in self.channels} for p, _ in mixed.at_positions]
 
 
 @dataclass(frozen=True)
@@ -866,6 +875,19 @@ def parse_schemes(
     return out
 
 
+def group_names(arch: Architecture, kind: Any, where: str, f: Any) -> list[str]:
+    """The groups of ``kind`` the positions are in, in first-seen order; an unknown kind is an
+    error at ``where``."""
+    kinds = arch.group_kinds()
+    if kind not in kinds:
+        raise f.err(
+            where,
+            f"unknown group kind {kind!r}{suggestion(str(kind), list(kinds))} (architecture.toml's positions "
+            f"have: {', '.join(kinds) or 'none'})",
+        )
+    return list(dict.fromkeys(p.groups[kind] for p in arch.positions.values() if kind in p.groups))
+
+
 def make_channel(
     cid: str,
     role: str,
@@ -914,16 +936,9 @@ def make_channel(
         )
     ((kind, groups),) = technology.items()
     at = f"{where}.technology.{kind}"
-    kinds = arch.group_kinds()
-    if kind not in kinds:
-        raise f.err(
-            at,
-            f"unknown group kind {kind!r}{suggestion(str(kind), list(kinds))} (architecture.toml's positions "
-            f"have: {', '.join(kinds) or 'none'})",
-        )
+    names = group_names(arch, kind, at, f)
     if not isinstance(groups, Mapping) or not groups:
         raise f.err(at, f"expected a table of {kind} → technology, got {groups!r}")
-    names = list(dict.fromkeys(p.groups[kind] for p in arch.positions.values() if kind in p.groups))
     pairs = []
     for name, tech in groups.items():
         if name not in names:

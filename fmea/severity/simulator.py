@@ -54,6 +54,14 @@ def _plain(value: Any, where: str) -> Any:
     return plain(value, where)
 
 
+def channel_technology_at(channel: Mapping[str, Any], position: str) -> str:
+    """The technology of a ``scheme_data`` channel's actuator at ``position``: its
+    ``technology_by_position`` entry (a channel's technology may differ by position group),
+    else its one ``technology``."""
+    by_position = channel.get("technology_by_position") or {}
+    return str(by_position.get(position) or channel.get("technology"))
+
+
 @dataclass(frozen=True, eq=True)
 class RunSpec:
     """One simulation run, as plain data.

@@ -31,7 +31,7 @@ from fmea.errors import SimulationError
 from fmea.severity import indicators as I
 from fmea.severity.campaign.scratch import remove as remove_scratch
 from fmea.severity.campaign.scratch import scratch_folder
-from fmea.severity.simulator import RunResult, RunSpec, Simulator
+from fmea.severity.simulator import RunResult, RunSpec, Simulator, channel_technology_at
 from simplugins.fmu.archive import FmuArchiveError, FmuDescription, Variable, binary_member, read_fmu, sha256, unpack
 from simplugins.fmu.options import EXAMPLE, INPUT_QUANTITIES, OPTIONS, POSITION_QUANTITIES, FmuOptions, parse_options
 
@@ -421,9 +421,17 @@ class FmuSimulator(Simulator):
                 elif not on:
                     value = 0
                 elif quantity == "technology":
-                    value = code("technology_codes", o.technology_codes, _tech_at(active, position)) if active else 0
+                    value = (
+                        code("technology_codes", o.technology_codes, channel_technology_at(active, position))
+                        if active
+                        else 0
+                    )
                 elif quantity == "standby_technology":
-                    value = code("technology_codes", o.technology_codes, _tech_at(standby, position)) if standby else 0
+                    value = (
+                        code("technology_codes", o.technology_codes, channel_technology_at(standby, position))
+                        if standby
+                        else 0
+                    )
                 elif quantity == "channels":
                     value = len(channels)
                 else:
@@ -639,10 +647,3 @@ class FmuSimulator(Simulator):
                 spec, str(answer.get("error") or "the run failed"), bytes(err), str(answer.get("log") or "")
             )
         return answer
-
-
-def _tech_at(channel: Mapping[str, Any], position: str) -> str:
-    """The technology of a scheme channel's actuator at ``position`` (a channel's technology
-    may differ by position group: ``technology_by_position``)."""
-    by_position = channel.get("technology_by_position") or {}
-    return str(by_position.get(position) or channel.get("technology"))

@@ -48,7 +48,7 @@ import numpy as np
 from fmea.bounds import usable_cpus, worker_count
 from fmea.errors import SimulationError, StudyError
 from fmea.severity.campaign.lifeline import worker_pool
-from fmea.severity.simulator import RunResult, RunSpec, Simulator
+from fmea.severity.simulator import RunResult, RunSpec, Simulator, channel_technology_at
 
 from . import indicators as en
 from . import kernel
@@ -134,13 +134,6 @@ class _RunSetup:
             self.f_until,
             self.tangent_sign,
         )
-
-
-def _channel_technologies(channel: Mapping[str, Any], positions: list[str]) -> dict[str, str]:
-    """The technology of a scheme channel's actuator at each of ``positions``: its
-    ``technology_by_position`` where given, else its one ``technology``."""
-    by_position = channel.get("technology_by_position") or {}
-    return {p: str(by_position.get(p) or channel.get("technology")) for p in positions}
 
 
 def _servo_text(servo: tuple[tuple[str, float], ...]) -> tuple:
@@ -424,7 +417,7 @@ class VehicleSimulator(Simulator):
             return f"back-up {sd.get('backup')!r} is not one of {', '.join(SUPPORTED_BACKUPS)}"
         channels = list(sd.get("channels") or [])
         for ch in channels:
-            for tech in _channel_technologies(ch, positions).values():
+            for tech in {channel_technology_at(ch, p) for p in positions}:
                 if str(tech).upper() not in ("HSA", "EHA"):
                     return f"technology {tech!r} has no servo model here (HSA and EHA have)"
         roles = [ch.get("role") for ch in channels]
@@ -613,9 +606,11 @@ class VehicleSimulator(Simulator):
             return _RunSetup(k_rod, k_par, has, k_link, servo, mode, f_from, f_until, tsign)
         active = [ch for ch in sd.get("channels", []) if ch.get("role", "active") == "active"] or list(sd["channels"])
         ch = active[0]
-        techs = _channel_technologies(ch, positions)
         force = float(ch["force_max_kN"])
-        servo = tuple((str(techs.get(name, techs[positions[0]])), force) for name in _BOXES)
+        # a box without an actuator takes the first one's servo: it is never used there
+        servo = tuple(
+            (channel_technology_at(ch, name if name in positions else positions[0]), force) for name in _BOXES
+        )
         for name in positions:
             has[_BOXES.index(name)] = True
         for link in sd.get("linkages") or []:
