@@ -61,6 +61,10 @@ MAX_WORKSHEET_ROWS = 30_000
 #: of choices of a few options each (the bundled examples: 4 to 6 choices, 1 to 10 options).
 MAX_DESIGN_CHOICES = 16
 MAX_DESIGN_OPTIONS = 64
+#: Names in a field path of the workbook's Design space sheet: the space's deepest field has 4
+#: (``costs.price.per_actuator.EHA``); a longer path is refused before it is taken apart, so a
+#: cell of dots cannot nest thousands of tables deep.
+MAX_DESIGN_SPACE_DEPTH = 6
 #: Named costs of a design space (price, mass, power, ...), each an objective.
 MAX_DESIGN_COSTS = 16
 #: Candidates ``fmea explore`` evaluates exhaustively: every candidate's occurrence and hazards

@@ -975,8 +975,12 @@ class _Reader:
                 raise StudyError(where, "a value without a field: expected the field's path, e.g. choices.tech.options")
             path = str(_text(key)).strip()
             parts = path.split(".")
-            if any(not p.strip() for p in parts):
-                raise StudyError(where, f"expected a field path of names joined by dots, got {path!r}")
+            if any(not p.strip() for p in parts) or len(parts) > B.MAX_DESIGN_SPACE_DEPTH:
+                raise StudyError(
+                    where,
+                    f"expected a field path of at most {B.MAX_DESIGN_SPACE_DEPTH} names joined by dots "
+                    f"(choices.tech.options), got {path[:80]!r}",
+                )
             if _empty(value):
                 raise StudyError(
                     f"{self.book}: {L.DESIGN_SPACE}!B{r}",

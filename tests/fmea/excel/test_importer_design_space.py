@@ -83,6 +83,7 @@ def test_an_edit_is_read_and_listed_by_diff(book, tmp_path):
         (None, "orphan", "A", "a value without a field"),
         ("space.description", None, "B", "has no value"),
         ("space.label", "again", "A", "given twice"),
+        (".".join(["a"] * 5000), "deep", "A", "at most 6 names"),
     ],
 )
 def test_a_wrong_row_is_one_located_line(book, tmp_path, field, value, cell, words):
