@@ -320,7 +320,7 @@ def steady(creep: str = "she") -> None:
     sim = _simulator(creep)
     print(
         f"creep law: {sim.creep}"
-        + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep == "fastsim" else "")
+        + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep != "she" else "")
     )
     t0 = time.perf_counter()
     res = sim.run_many([run_spec(study, s, None, "curve", irregularity=False) for s in table4.DISTINCT])

@@ -5,6 +5,10 @@ docstring describes the model) and of the reduced servo of :mod:`.reduced`: the 
 :meth:`~.vehicle.VehicleModel.rhs`, :func:`~.vehicle.integrate`, :func:`~.vehicle.servo_rate`
 and :func:`~.reduced.servo_rates` (the bench's reduced actuator) all call these functions.
 
+Every compiled function the kernel calls is in this file, FASTSIM's included: numba's disk
+cache sees only the source file of the function it compiled, so a compiled function called from
+another module would stay in the cache unchanged after that module changed.
+
 Why compiled and per run: the earlier numpy version evaluated every right-hand side as some
 300 array operations over the runs of a batch, so its cost was the interpreter's per
 operation (≈ 0.5 ms a call whatever the batch) until batches of hundreds of runs; a 4-wheel
@@ -333,7 +337,7 @@ def normal_loads(Q, cos0, cos1, gap0, gap1, pen0, pen1, iterations):
     return N0 * scale, N1 * scale
 
 
-# ---- creep: FASTSIM ---------------------------------------------------------------------------
+# ---- creep: FASTSIM, direct and tabulated (the table itself: :mod:`.fastsim`) -------------
 #: The discretisation of :func:`fastsim_forces`, part of a FASTSIM result's key: change it with
 #: the scheme, so that a results store does not hand back forces of the earlier one.
 FASTSIM_SCHEME = "element centres, midpoint sums, 1"
@@ -400,6 +404,75 @@ def fastsim_forces(xi, eta, phi, a, b, N, mu, G, C11, C22, C23, n):
     return fx, fy
 
 
+@_jit
+def she_factor(u):
+    """Shen–Hedrick–Elkins (1983) saturation of a linear creep force: the factor ``eps`` by which
+    the linear force whose magnitude is ``u`` times ``mu N`` is multiplied, ``1 − u/3 + u²/27``
+    below ``u = 3``, ``1/u`` above (the saturated force ``mu N (u − u²/3 + u³/27)`` reaches
+    ``mu N`` at ``u = 3``; :func:`.creep.shen_hedrick_elkins_factor` is the array form)."""
+    return 1.0 - u / 3.0 + u * u / 27.0 if u < 3.0 else 1.0 / max(u, 3.0)
+
+
+#: The table's grid: creep axes ``tx``, ``ty`` on :data:`TABLE_NZ` points of ``z`` in
+#: [−:data:`TABLE_ZMAX`, :data:`TABLE_ZMAX`], ``om`` ≥ 0 on the upper half of them, ``a/b`` on
+#: :data:`TABLE_NL` points of its logarithm in [:data:`TABLE_LOG_AB`]. Part of the table's key.
+TABLE_NZ = 49
+TABLE_ZMAX = 0.98
+TABLE_NL = 17
+TABLE_LOG_AB = (math.log(0.15), math.log(30.0))
+TABLE_SPEC = f"z = x/(1+|x|), {TABLE_NZ} x {TABLE_NZ} x {TABLE_NZ // 2 + 1} to z = {TABLE_ZMAX}, {TABLE_NL} ln(a/b) in [0.15, 30]; difference to SHE, 1"
+
+
+@_jit
+def _difference_scale(tx, ty, om):
+    """What the table's differences are divided by: ``q / (1 + q)`` with ``q`` the length of
+    ``(tx, ty, om)``. Near zero creepage the difference to the saturated linear theory is of
+    order ``q²`` (SHE's ``−u/3``) plus the grid's own ``0.2 % q``, so divided by ``q`` it is
+    smooth and the interpolated forces keep the linear theory's slope (the creep coefficients
+    that set a vehicle's critical speed); towards full sliding the divisor tends to 1."""
+    q = math.sqrt(tx * tx + ty * ty + om * om)
+    return q / (1.0 + q) if q > 0.0 else 1.0
+
+
+@_jit
+def _grid_position(z, points):
+    """Where ``z`` (in units of :data:`TABLE_ZMAX`, from 0) falls on ``points`` intervals: index, weight."""
+    g = min(max(z, 0.0), 1.0) * (points - 1)
+    i = min(int(g), points - 2)
+    return i, g - i
+
+
+@_jit
+def tabulated_delta(table, tx, ty, om, a_over_b):
+    """FASTSIM's forces minus the saturated linear theory's, over ``mu N``, interpolated in
+    :func:`build_table`'s ``table`` at ``tx``, ``ty``, ``om``, ``a_over_b`` (as
+    :func:`fastsim_normalised`): multilinear over the 16 surrounding grid points, the edge
+    value held outside the grid."""
+    sign = 1.0
+    if om < 0.0:
+        sign, tx, ty, om = -1.0, -tx, -ty, -om
+    half = TABLE_NZ // 2
+    i, wi = _grid_position(0.5 * (tx / (1.0 + abs(tx)) / TABLE_ZMAX + 1.0), TABLE_NZ)
+    j, wj = _grid_position(0.5 * (ty / (1.0 + abs(ty)) / TABLE_ZMAX + 1.0), TABLE_NZ)
+    k, wk = _grid_position(om / (1.0 + om) / TABLE_ZMAX, half + 1)
+    lo, hi = TABLE_LOG_AB
+    m, wm = _grid_position((math.log(a_over_b) - lo) / (hi - lo), TABLE_NL)
+    dx = 0.0
+    dy = 0.0
+    for di in range(2):
+        w_i = wi if di else 1.0 - wi
+        for dj in range(2):
+            w_j = w_i * (wj if dj else 1.0 - wj)
+            for dk in range(2):
+                w_k = w_j * (wk if dk else 1.0 - wk)
+                for dm in range(2):
+                    w = w_k * (wm if dm else 1.0 - wm)
+                    dx += w * table[i + di, j + dj, k + dk, m + dm, 0]
+                    dy += w * table[i + di, j + dj, k + dk, m + dm, 1]
+    scale = sign * _difference_scale(tx, ty, om)
+    return scale * dx, scale * dy
+
+
 # ---- the right-hand side --------------------------------------------------------------------
 @_jit
 def scratch():
@@ -460,9 +533,11 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
     """d/dt of ``x`` at ``t`` into ``dx``, leaving in ``ws`` what :func:`outputs` reads. ``step`` is
     the integrator's step index (the steering's precedence delay line reads ``hist``); ``ws``
     is the scratch arrays of :func:`scratch` (no allocation per call). ``fastsim``: ``None``
-    for the default creep law (Kalker's linear theory saturated after Shen, Hedrick and
-    Elkins), or the grid of :func:`fastsim_forces` — a ``None`` is a type of its own, so the
-    default law is compiled without the FASTSIM branch, as fast as before it existed."""
+    for Kalker's linear theory saturated after Shen, Hedrick and Elkins, or ``(grid, table)``:
+    FASTSIM on a ``grid`` x ``grid`` grid, evaluated by :func:`.fastsim.fastsim_forces` at
+    every contact when ``table`` has one row, else interpolated in ``table``
+    (:func:`.fastsim.build_table`) — a ``None`` is a type of its own, so the law without
+    FASTSIM is compiled without its branch, as fast as before it existed."""
     (
         kap,
         dkap,
@@ -738,16 +813,26 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
                 Mz[s] = -gab * (-c * geo[j, s, 9] * xiy[s] + a * b * geo[j, s, 10] * sp[s])
                 muN = mu * max(N0[j, s], 1e-9)
                 u = math.hypot(Tx[s], Ty[s]) / muN
-                eps = 1.0 - u / 3.0 + u * u / 27.0 if u < 3.0 else 1.0 / max(u, 3.0)
+                eps = she_factor(u)
                 tau = Ty[s] * eps / max(N0[j, s], 1e-9)
                 vert += N0[j, s] * (cosd + side * tau * sind)
+                tx_lin, ty_lin = Tx[s], Ty[s]
                 Tx[s] *= eps
                 Ty[s] *= eps
                 Mz[s] *= eps
                 if fastsim is not None:  # FASTSIM's forces; the spin moment stays the saturated linear one
-                    Tx[s], fy = fastsim_forces(
-                        xix[s], xiy[s], sp[s], a, b, N0[j, s], mu, G, geo[j, s, 7], geo[j, s, 8], geo[j, s, 9], fastsim
-                    )
+                    grid, table = fastsim
+                    if N0[j, s] <= 0.0:
+                        tx_f, fy = 0.0, 0.0
+                    elif table.shape[0] > 1:  # tabulated: the difference to the saturated linear theory
+                        spin_share = gab * c * geo[j, s, 9] * sp[s] / muN
+                        d_x, d_y = tabulated_delta(table, tx_lin / muN, ty_lin / muN, spin_share, a / b)
+                        tx_f, fy = Tx[s] + muN * d_x, Ty[s] + muN * d_y
+                    else:
+                        tx_f, fy = fastsim_forces(
+                            xix[s], xiy[s], sp[s], a, b, N0[j, s], mu, G, geo[j, s, 7], geo[j, s, 8], geo[j, s, 9], grid
+                        )
+                    Tx[s] = tx_f
                     vert += side * (fy - Ty[s]) * sind
                     Ty[s] = fy
             sc_n = max(Q8[j], 0.0) / vert if vert > 0 else 0.0

@@ -79,9 +79,12 @@ GRID_DS = 0.05  # track grid step [m]
 #: elements per contact, gives the small-creepage forces within 0.2 % of Kalker's linear theory
 #: and full sliding within 0.3 % of mu N (tests/simplugins/vehicle/test_creep.py), and Table 4's steady
 #: curving within 0.01 mrad and 1 % of the 32 x 32 grid (docs/vehicle-simulator.md); the cost grows as the square.
-CREEP_LAWS = ("she", "fastsim")
+#: "fastsim_table" tabulates that FASTSIM once (:mod:`.fastsim`; the table's build grows as the
+#: square of the grid too: a few seconds at 16, hence its smaller range).
+CREEP_LAWS = ("she", "fastsim", "fastsim_table")
 DEFAULT_FASTSIM_GRID = 16
 FASTSIM_GRID_RANGE = (4, 200)
+FASTSIM_TABLE_GRID_RANGE = (4, 32)
 #: Speeds the vehicle runs at [km/h]. The creep-damped wheelset modes stiffen as 1/V
 #: (≈ 2 f22 / (m V) ≈ 9000 / V s⁻¹, V in m/s): fixed 2 ms RK4 steps leave their stability
 #: bound below 23 km/h, and the adaptive steps follow them down — at 10 km/h 0.4–1.1 ms, the
@@ -147,9 +150,13 @@ def _creep_problem(creep: Any, grid: Any) -> tuple[str, str] | None:
     """``(field, message)`` for a creep law or FASTSIM grid the simulator does not take."""
     if creep not in CREEP_LAWS:
         return "creep", f"expected one of {', '.join(repr(c) for c in CREEP_LAWS)}, got {creep!r}"
-    lo, hi = FASTSIM_GRID_RANGE
+    lo, hi = FASTSIM_TABLE_GRID_RANGE if creep == "fastsim_table" else FASTSIM_GRID_RANGE
     if isinstance(grid, bool) or not isinstance(grid, int) or not lo <= grid <= hi:
-        return "fastsim_grid", f"expected an integer {lo}-{hi} (strips and elements per contact), got {grid!r}"
+        return "fastsim_grid", (
+            f"expected an integer {lo}-{hi} (strips and elements per contact"
+            + (", tabulated" if creep == "fastsim_table" else "")
+            + f"), got {grid!r}"
+        )
     return None
 
 
@@ -292,9 +299,10 @@ class VehicleSimulator(Simulator):
         if problem:
             raise SimulationError(f"vehicle.{problem[0]}", problem[1])
         #: the creep law of every contact: "she" (Kalker's linear theory saturated after
-        #: Shen-Hedrick-Elkins, the default) or "fastsim" (Kalker's FASTSIM on a
+        #: Shen-Hedrick-Elkins, the default), "fastsim" (Kalker's FASTSIM on a
         #: ``fastsim_grid`` x ``fastsim_grid`` grid: the simplified theory, which treats large
         #: spin and combined creepage element by element; about 10x the cost of a run at 16)
+        #: or "fastsim_table" (that FASTSIM tabulated once and interpolated, :mod:`.fastsim`)
         self.creep = creep
         self.fastsim_grid = fastsim_grid
         #: processes for :meth:`run_many` (default: the machine's cores, at most 2 batches
@@ -309,8 +317,8 @@ class VehicleSimulator(Simulator):
     @classmethod
     def from_config(cls, table: Mapping[str, Any], *, location: str, base_dir: Any = None) -> VehicleSimulator:
         """Build from a study's ``[simulators.vehicle]`` table: ``workers`` (processes for a
-        batch, a positive integer), ``creep`` ("she" or "fastsim"), ``fastsim_grid`` (its
-        grid, 4-200) and ``tolerance`` (the adaptive integrator's, 0 < tolerance < 1, default
+        batch, a positive integer), ``creep`` ("she", "fastsim" or "fastsim_table"),
+        ``fastsim_grid`` (FASTSIM's grid, 4-200; 4-32 tabulated) and ``tolerance`` (the adaptive integrator's, 0 < tolerance < 1, default
         :attr:`RunParams.rtol`; 0 for fixed RK4 steps); the vehicle's parameters are the
         plugin's own (they are part of every result's key). Any other key or a wrong type is
         one :class:`~fmea.errors.StudyError` naming ``location.key``."""
@@ -350,12 +358,20 @@ class VehicleSimulator(Simulator):
     @property
     def source_label(self) -> str:
         """How outputs name this source; a creep law other than the default is named."""
-        notes = [] if self.creep == "she" else [f"FASTSIM creep, {self.fastsim_grid} x {self.fastsim_grid}"]
+        notes = [] if self.creep == "she" else [f"{self.creep_label}"]
         rtol = self.run_params.rtol
         if rtol != RunParams().rtol:
             notes.append("fixed RK4 steps" if rtol <= 0 else f"step tolerance {rtol:g}")
         base = f"simulator {self.name} {self.version}"
         return f"{base} ({'; '.join(notes)})" if notes else base
+
+    @property
+    def creep_label(self) -> str:
+        """The creep law in words, with FASTSIM's grid and whether it is tabulated."""
+        if self.creep == "she":
+            return "Kalker linear, Shen-Hedrick-Elkins saturation"
+        grid = f"Kalker FASTSIM, {self.fastsim_grid} x {self.fastsim_grid} elements per contact"
+        return grid + (", tabulated" if self.creep == "fastsim_table" else "")
 
     @property
     def fingerprint(self) -> str:
@@ -391,6 +407,7 @@ class VehicleSimulator(Simulator):
                         "creep": self.creep,
                         "fastsim_grid": self.fastsim_grid,
                         "fastsim_scheme": kernel.FASTSIM_SCHEME,
+                        **({"fastsim_table": kernel.TABLE_SPEC} if self.creep == "fastsim_table" else {}),
                     }
                 ),
             },
@@ -774,11 +791,7 @@ class VehicleSimulator(Simulator):
             "version": self.version,
             "integrator": _integrator_label(rp, dt),
             "recording": f"every {1e3 * dt * rp.record_every(dt):g} ms, {kernel.RECORDING_SCHEME}",
-            "creep_law": (
-                "Kalker linear, Shen-Hedrick-Elkins saturation"
-                if self.creep == "she"
-                else f"Kalker FASTSIM, {self.fastsim_grid} x {self.fastsim_grid} elements per contact"
-            ),
+            "creep_law": ("Kalker linear, Shen-Hedrick-Elkins saturation" if self.creep == "she" else self.creep_label),
             "steps": int(rec.steps[b, 0]),
             "rejected_steps": int(rec.steps[b, 1]),
             "rhs_evaluations": int(rec.steps[b, 2]),

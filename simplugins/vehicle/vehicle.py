@@ -333,8 +333,9 @@ class VehicleModel:
     rtol: float = 0.0
     h_max: float = 0.0
     error_scales: tuple[float, float, float] | None = None
-    #: the creep law: "she" (Kalker linear, Shen-Hedrick-Elkins saturation) or "fastsim"
-    #: (Kalker's FASTSIM on a ``fastsim_grid`` x ``fastsim_grid`` grid per contact)
+    #: the creep law: "she" (Kalker linear, Shen-Hedrick-Elkins saturation), "fastsim"
+    #: (Kalker's FASTSIM on a ``fastsim_grid`` x ``fastsim_grid`` grid per contact) or
+    #: "fastsim_table" (that FASTSIM tabulated, :mod:`.fastsim`)
     creep: str = "she"
     fastsim_grid: int = 0
 
@@ -359,8 +360,9 @@ class VehicleModel:
         self.k = kernel.pack_params(
             p, self.ctrl, self.lk.r0, self.lk.b0, STEEL.G, GRAVITY, self.relax_time, cfg.k_bushing
         )
-        #: the kernel's ``fastsim`` argument: None for the default law (compiled without FASTSIM)
-        self.fastsim = None if self.creep == "she" else int(self.fastsim_grid)
+        #: the kernel's ``fastsim`` argument: None for the law without FASTSIM (compiled without
+        #: it), else the grid and the table (one row: evaluated at every contact)
+        self.fastsim = None if self.creep == "she" else (np.int64(self.fastsim_grid), self._fastsim_table())
         self.run = np.ascontiguousarray(
             np.column_stack([V, cfg.s_start, cfg.fault_from, cfg.fault_until, cfg.tangent_sign, cfg.k_link]),
             dtype=float,
@@ -371,6 +373,13 @@ class VehicleModel:
         self.box = np.ascontiguousarray(np.stack(rows, axis=1))  # (B, fields, 8)
         self.track = np.ascontiguousarray(cfg.track.values)
         self.lk_rows = np.ascontiguousarray(self.lk.values.T)  # one row per table position: one lookup, few cache lines
+
+    def _fastsim_table(self) -> np.ndarray:
+        if self.creep == "fastsim_table":
+            from .fastsim import fastsim_table
+
+            return fastsim_table(int(self.fastsim_grid))
+        return np.zeros((1, 1, 1, 1, 2), dtype=np.float32)
 
     @property
     def relax_time(self) -> float:
