@@ -59,7 +59,7 @@ from fmea.model.system import build_system_graph
 from fmea.severity.assess import SeveritySource, assess_rows
 from fmea.severity.factor import indicator_limits
 from fmea.severity.plan import plan_runs, row_keys, run_spec
-from simplugins.vehicle.simulator import VehicleSimulator
+from simplugins.vehicle.simulator import DEFAULT_CREEP, VehicleSimulator
 from simplugins.vehicle.vehicle_params import RunParams
 
 PAPER_CSV = ROOT / "simplugins" / "data" / "paper-simpack-severity.csv"
@@ -98,7 +98,7 @@ def _simulator(creep: str, **options) -> VehicleSimulator:
     return VehicleSimulator(creep=law, **({"fastsim_grid": int(grid)} if grid else {}), **options)
 
 
-def campaign(workers: int | None = None, creep: str = "she"):
+def campaign(workers: int | None = None, creep: str = DEFAULT_CREEP):
     """Run the full paper campaign as ``fmea run`` does (in-process batches of 16 through the
     campaign runner, no store; runs the simulator calls equal simulated once); returns (study,
     simulator, results by spec key, wall)."""
@@ -308,7 +308,7 @@ def figures(out: Path, study, sim, by_key) -> list[Path]:
     return [p9, p10]
 
 
-def steady(creep: str = "she") -> None:
+def steady(creep: str = DEFAULT_CREEP) -> None:
     """Table 4: steady curving on R250 at 72.7 km/h without irregularity, on the reading fixed
     from the sources (:mod:`simplugins.vehicle.table4`: ΣY the largest wheelset, Y/Q the worst
     wheel, the angle of attack and the wear number the leading wheelset; the 28 distinct values;
@@ -318,10 +318,7 @@ def steady(creep: str = "she") -> None:
 
     study = load_study()
     sim = _simulator(creep)
-    print(
-        f"creep law: {sim.creep}"
-        + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep != "she" else "")
-    )
+    print(f"creep law: {sim.creep}" + (f", grid {sim.fastsim_grid} x {sim.fastsim_grid}" if sim.creep != "she" else ""))
     t0 = time.perf_counter()
     res = sim.run_many([run_spec(study, s, None, "curve", irregularity=False) for s in table4.DISTINCT])
     wall = time.perf_counter() - t0
@@ -605,7 +602,9 @@ def main() -> int:
     ap.add_argument("--compare-paper", action="store_true", help="print severity matrices vs the paper's")
     ap.add_argument("--steady", action="store_true", help="print the Table 4 steady curving comparison")
     ap.add_argument(
-        "--creep", default="she", help="the creep law of --steady and the campaign, she or fastsim[:GRID] (default she)"
+        "--creep",
+        default=DEFAULT_CREEP,
+        help=f"the creep law of --steady and the campaign, she, fastsim[:GRID] or fastsim_table[:GRID] (default {DEFAULT_CREEP})",
     )
     ap.add_argument("--no-bench", action="store_true", help="skip the 30 s single-run benchmark")
     ap.add_argument(

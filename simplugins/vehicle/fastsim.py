@@ -135,3 +135,9 @@ def fastsim_table_is_cached(n: int) -> bool:
     from .table_cache import is_cached
 
     return is_cached("fastsim-table", _table_key(n), [Path(__file__)])
+
+
+def stand_in_table(n: int) -> np.ndarray:
+    """A table of :func:`fastsim_table`'s shape and type with no difference in it (zeros):
+    enough for numba to compile the kernel for a run's argument types, at no cost."""
+    return np.zeros((TABLE_NZ, TABLE_NZ, TABLE_NZ // 2 + 1, TABLE_NL, 2), dtype=np.float32)

@@ -82,6 +82,10 @@ GRID_DS = 0.05  # track grid step [m]
 #: "fastsim_table" tabulates that FASTSIM once (:mod:`.fastsim`; the table's build grows as the
 #: square of the grid too: a few seconds at 16, hence its smaller range).
 CREEP_LAWS = ("she", "fastsim", "fastsim_table")
+#: The creep law of a simulator that names none: tabulated FASTSIM, which treats the large spin
+#: of a flange-root contact element by element, as the paper's Table 4 angle of attack of the
+#: fully steered schemes needs (docs/vehicle-simulator.md), at 1.2x the cost of "she".
+DEFAULT_CREEP = "fastsim_table"
 DEFAULT_FASTSIM_GRID = 16
 FASTSIM_GRID_RANGE = (4, 200)
 FASTSIM_TABLE_GRID_RANGE = (4, 32)
@@ -290,7 +294,7 @@ class VehicleSimulator(Simulator):
         params: VehicleParams | None = None,
         run_params: RunParams | None = None,
         workers: int | None = None,
-        creep: str = "she",
+        creep: str = DEFAULT_CREEP,
         fastsim_grid: int = DEFAULT_FASTSIM_GRID,
     ) -> None:
         self.params = params or VehicleParams()
@@ -299,10 +303,11 @@ class VehicleSimulator(Simulator):
         if problem:
             raise SimulationError(f"vehicle.{problem[0]}", problem[1])
         #: the creep law of every contact: "she" (Kalker's linear theory saturated after
-        #: Shen-Hedrick-Elkins, the default), "fastsim" (Kalker's FASTSIM on a
+        #: Shen-Hedrick-Elkins), "fastsim" (Kalker's FASTSIM on a
         #: ``fastsim_grid`` x ``fastsim_grid`` grid: the simplified theory, which treats large
         #: spin and combined creepage element by element; about 10x the cost of a run at 16)
-        #: or "fastsim_table" (that FASTSIM tabulated once and interpolated, :mod:`.fastsim`)
+        #: or "fastsim_table" (that FASTSIM tabulated once and interpolated, :mod:`.fastsim`;
+        #: the default)
         self.creep = creep
         self.fastsim_grid = fastsim_grid
         #: processes for :meth:`run_many` (default: the machine's cores, at most 2 batches
@@ -317,7 +322,7 @@ class VehicleSimulator(Simulator):
     @classmethod
     def from_config(cls, table: Mapping[str, Any], *, location: str, base_dir: Any = None) -> VehicleSimulator:
         """Build from a study's ``[simulators.vehicle]`` table: ``workers`` (processes for a
-        batch, a positive integer), ``creep`` ("she", "fastsim" or "fastsim_table"),
+        batch, a positive integer), ``creep`` ("she", "fastsim" or "fastsim_table", the default),
         ``fastsim_grid`` (FASTSIM's grid, 4-200; 4-32 tabulated) and ``tolerance`` (the adaptive integrator's, 0 < tolerance < 1, default
         :attr:`RunParams.rtol`; 0 for fixed RK4 steps); the vehicle's parameters are the
         plugin's own (they are part of every result's key). Any other key or a wrong type is
@@ -338,7 +343,7 @@ class VehicleSimulator(Simulator):
             raise StudyError(f"{location}.workers", f"expected an integer 1-256 (processes), got {workers!r}")
         if workers is not None:
             workers = worker_count(workers, f"{location}.workers")  # more processes than CPUs only share them
-        creep = table.get("creep", "she")
+        creep = table.get("creep", DEFAULT_CREEP)
         grid = table.get("fastsim_grid", DEFAULT_FASTSIM_GRID)
         problem = _creep_problem(creep, grid)
         if problem:
@@ -358,7 +363,7 @@ class VehicleSimulator(Simulator):
     @property
     def source_label(self) -> str:
         """How outputs name this source; a creep law other than the default is named."""
-        notes = [] if self.creep == "she" else [f"{self.creep_label}"]
+        notes = [] if (self.creep, self.fastsim_grid) == (DEFAULT_CREEP, DEFAULT_FASTSIM_GRID) else [self.creep_label]
         rtol = self.run_params.rtol
         if rtol != RunParams().rtol:
             notes.append("fixed RK4 steps" if rtol <= 0 else f"step tolerance {rtol:g}")
@@ -555,25 +560,36 @@ class VehicleSimulator(Simulator):
         """Load (or compile, the first time after installing: ~10 s) the compiled kernel and
         build the contact table in this process: one right-hand side of ``spec``'s run.
 
-        When the contact table has to be built (a first run), the kernel is compiled meanwhile
-        in a forked process on another core (:func:`_compile_kernel`: the same argument types,
-        a stand-in table) into numba's disk cache, which this process then loads: the two
-        one-core jobs overlap, saving the table's 1–2 s of a first run's wall time. Should
+        When the contact table (or, with ``creep = "fastsim_table"``, the FASTSIM table) has to
+        be built (a first run), the kernel is compiled meanwhile in a forked process on another
+        core (:func:`_compile_kernel`: the same argument types, stand-in tables) into numba's
+        disk cache, which this process then loads: the one-core jobs overlap, saving the tables'
+        1–2 s (and 4 s) of a first run's wall time. Should
         that process fail or take longer than :data:`COMPILE_WAIT_S`, this process compiles
         the kernel itself, as without it."""
         cond = _condition(spec)
         cfg, _, _ = self._configure([spec], cond, n_steps=0)
         dt = self.run_params.step_for(cond.speed)
         compiling = None
-        if usable_cpus() > 1 and not contact_lookup_is_cached(self.params.wheel_rail):
+        if usable_cpus() > 1 and not self._tables_cached():
             compiling = _start_compiling(self, cfg, dt)
-        model = self._model(cfg, dt)  # builds the contact table
+        model = self._model(cfg, dt)  # builds the contact table (and the FASTSIM table)
         if compiling is not None:
             compiling.join(COMPILE_WAIT_S)
             if compiling.is_alive():
                 compiling.kill()
                 compiling.join()
         integrate(model, 0, 1)
+
+    def _tables_cached(self) -> bool:
+        """Whether the tables this simulator's runs need load from the disk cache."""
+        if not contact_lookup_is_cached(self.params.wheel_rail):
+            return False
+        if self.creep == "fastsim_table":
+            from .fastsim import fastsim_table_is_cached
+
+            return fastsim_table_is_cached(self.fastsim_grid)
+        return True
 
     def close(self) -> None:
         """Stop the worker processes (a later batch starts new ones)."""
@@ -791,7 +807,7 @@ class VehicleSimulator(Simulator):
             "version": self.version,
             "integrator": _integrator_label(rp, dt),
             "recording": f"every {1e3 * dt * rp.record_every(dt):g} ms, {kernel.RECORDING_SCHEME}",
-            "creep_law": ("Kalker linear, Shen-Hedrick-Elkins saturation" if self.creep == "she" else self.creep_label),
+            "creep_law": self.creep_label,
             "steps": int(rec.steps[b, 0]),
             "rejected_steps": int(rec.steps[b, 1]),
             "rhs_evaluations": int(rec.steps[b, 2]),
@@ -892,15 +908,17 @@ def _start_compiling(sim: VehicleSimulator, cfg: BatchConfig, dt: float) -> mult
 
 def _compile_kernel(sim: VehicleSimulator, cfg: BatchConfig, dt: float, parent_pid: int) -> None:
     """In a forked process: compile the kernel for ``cfg``'s run into numba's disk cache, on a
-    stand-in contact table of the real one's types (:func:`.vehicle.stand_in_lookup`), so that
-    the parent, building the real table meanwhile, finds the kernel compiled. Whatever the
+    stand-in contact table of the real one's types (:func:`.vehicle.stand_in_lookup`) and a
+    stand-in FASTSIM table (:func:`.fastsim.stand_in_table`), so that the parent, building the
+    real tables meanwhile, finds the kernel compiled. Whatever the
     stand-in run does after compiling (its state is meaningless) is of no interest."""
     from fmea.severity.campaign.lifeline import die_with_parent
 
-    from . import vehicle
+    from . import fastsim, vehicle
 
     die_with_parent(parent_pid)
     vehicle.contact_lookup = vehicle.stand_in_lookup  # type: ignore[assignment]  # this process only, and it ends here
+    fastsim.fastsim_table = fastsim.stand_in_table  # type: ignore[assignment]  # likewise
     try:
         integrate(sim._model(cfg, dt), 0, 1)
     except BaseException:  # compiled before the run started: the run's fate does not matter

@@ -98,7 +98,7 @@ def test_simulate_uses_the_studys_vehicle_configuration(study_copy):
     # table (here FASTSIM on a 12 x 12 grid); without a table, the defaults
     from fmea.model.study import load_study
 
-    assert cli_simulate.vehicle_simulator(load_study()).creep == "she"
+    assert cli_simulate.vehicle_simulator(load_study()).creep == "fastsim_table"
     path = study_copy / "study.toml"
     path.write_text(
         path.read_text(encoding="utf-8") + '\n[simulators.vehicle]\ncreep = "fastsim"\nfastsim_grid = 12\n',

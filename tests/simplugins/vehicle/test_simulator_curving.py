@@ -26,8 +26,8 @@ SCHEMES = list(TABLE4)
 #: What the model reaches on the fixed reading (docs/vehicle-simulator.md, "Validation: the
 #: paper's Table 4"), as floors that see a change for the worse: (within ±10 %, within ±30 %) of
 #: the 28 distinct values, and within ±30 % of the 24 values of the "all wheelsets" spread. The
-#: issue's target, 28 within ±30 % and 17 within ±10 %, is not reached by either creep law.
-REACHED = {"she": (13, 24, 13), "fastsim": (15, 27, 19)}
+#: issue's target, 28 within ±30 % and 17 within ±10 %, is not reached by any creep law.
+REACHED = {"fastsim_table": (15, 27, 19), "fastsim": (15, 27, 19), "she": (13, 24, 13)}
 NAMES = table4.QUANTITIES
 
 
@@ -41,12 +41,18 @@ def _steady(sim: VehicleSimulator) -> dict:
 
 @pytest.fixture(scope="module")
 def steady():
+    """The default creep law's (tabulated FASTSIM, the bundled study's)."""
     return _steady(VehicleSimulator())
 
 
 @pytest.fixture(scope="module")
 def steady_fastsim():
     return _steady(VehicleSimulator(creep="fastsim"))
+
+
+@pytest.fixture(scope="module")
+def steady_she():
+    return _steady(VehicleSimulator(creep="she"))
 
 
 def _worst(st) -> tuple[list[float], list[int]]:
@@ -82,28 +88,43 @@ def _print_table4(cells, spread, title: str) -> None:
 
 
 @pytest.mark.slow
-def test_table4_comparison_with_fastsim(steady_fastsim, steady, capsys):
+def test_table4_comparison_with_direct_fastsim_is_the_tabulated_one(steady_fastsim, steady, capsys):
+    # the table against the law it tabulates, evaluated at every contact (an independent
+    # computation of the same forces): every one of the 28 values within 3 %
     cells, spread = _cells(steady_fastsim)
     with capsys.disabled():
-        _print_table4(cells, spread, "FASTSIM creep (16 x 16)")
+        _print_table4(cells, spread, "FASTSIM creep (16 x 16) at every contact")
     n10, n30, n_spread = REACHED["fastsim"]
+    assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
+    assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
+    assert table4.within(spread, 0.30) >= n_spread
+    for direct, tabulated in zip(cells, _cells(steady)[0]):
+        assert tabulated.value == pytest.approx(direct.value, rel=0.03), (direct.scheme, direct.quantity)
+
+
+@pytest.mark.slow
+def test_table4_comparison_with_she(steady_she, steady, capsys):
+    cells, spread = _cells(steady_she)
+    with capsys.disabled():
+        _print_table4(cells, spread, "Kalker linear, Shen-Hedrick-Elkins saturation")
+    n10, n30, n_spread = REACHED["she"]
     assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
     assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
     assert table4.within(spread, 0.30) >= n_spread
     # large spin at the flange root: FASTSIM leaves the fully steered leading wheelset an angle of
     # attack several times the saturated linear theory's (docs/vehicle-simulator.md)
     for s in ("A1", "B1", "C1"):
-        assert abs(steady_fastsim[s]["attack_angle_mrad"][0]) > 4 * abs(steady[s]["attack_angle_mrad"][0])
+        assert abs(steady[s]["attack_angle_mrad"][0]) > 4 * abs(steady_she[s]["attack_angle_mrad"][0])
 
 
 @pytest.mark.slow
 def test_table4_comparison(steady, capsys):
-    """The bundled study's creep law (the default): floors of what it reaches on the fixed
-    reading (measured 13 within ±10 %, 24 within ±30 %; the spread 13 of 24)."""
+    """The bundled study's creep law (the default, tabulated FASTSIM): floors of what it reaches
+    on the fixed reading (measured 15 within ±10 %, 27 within ±30 %; the spread 19 of 24)."""
     cells, spread = _cells(steady)
     with capsys.disabled():
-        _print_table4(cells, spread, "default creep law (the bundled study's)")
-    n10, n30, n_spread = REACHED["she"]
+        _print_table4(cells, spread, "default creep law (tabulated FASTSIM, the bundled study's)")
+    n10, n30, n_spread = REACHED["fastsim_table"]
     # the passive vehicle (no steering law, no actuator) within ±30 % on all four values
     assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
     assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30

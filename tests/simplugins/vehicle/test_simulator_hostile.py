@@ -47,10 +47,19 @@ def _set_condition(study, key: str, value: str) -> None:
         ('workers = "2"', "simulators.vehicle.workers", "expected an integer 1-256"),
         ("workers = 0", "simulators.vehicle.workers", "expected an integer 1-256"),
         ("workers = true", "simulators.vehicle.workers", "expected an integer 1-256"),
-        ('creep = "polach"', "simulators.vehicle.creep", "expected one of 'she', 'fastsim', got 'polach'"),
-        ("creep = 1", "simulators.vehicle.creep", "expected one of 'she', 'fastsim', got 1"),
+        (
+            'creep = "polach"',
+            "simulators.vehicle.creep",
+            "expected one of 'she', 'fastsim', 'fastsim_table', got 'polach'",
+        ),
+        ("creep = 1", "simulators.vehicle.creep", "expected one of 'she', 'fastsim', 'fastsim_table', got 1"),
         ('creep = "fastsim"\nfastsim_grid = 1000', "simulators.vehicle.fastsim_grid", "expected an integer 4-200"),
-        ("fastsim_grid = 16.5", "simulators.vehicle.fastsim_grid", "expected an integer 4-200"),
+        ("fastsim_grid = 16.5", "simulators.vehicle.fastsim_grid", "expected an integer 4-32"),
+        (
+            "fastsim_grid = 64",
+            "simulators.vehicle.fastsim_grid",
+            "expected an integer 4-32 (strips and elements per contact, tabulated)",
+        ),
     ],
 )
 def test_a_bad_simulator_table_is_one_located_line(study_copy, tmp_path, line, field, expected):
@@ -70,7 +79,7 @@ def test_from_config_accepts_workers_and_the_creep_law_only():
     assert err.value.location == "study.toml: simulators.vehicle.dt"
     sim = VehicleSimulator.from_config({"creep": "fastsim", "fastsim_grid": 12}, location="t")
     assert (sim.creep, sim.fastsim_grid) == ("fastsim", 12)
-    assert VehicleSimulator.from_config({}, location="t").creep == "she"
+    assert VehicleSimulator.from_config({}, location="t").creep == "fastsim_table"
 
 
 @pytest.mark.parametrize("value", [True, "0.05", -0.1, 1.0, float("nan"), float("inf")])
@@ -90,17 +99,23 @@ def test_a_study_chooses_fixed_steps_or_another_tolerance_and_outputs_say_so():
     assert tight.source_label == f"simulator vehicle {default.version} (step tolerance 0.01)"
 
 
-def test_the_creep_law_is_part_of_the_results_key_and_the_default_keeps_earlier_stores():
+def test_the_creep_law_is_part_of_the_results_key_and_outputs_name_one_not_the_default():
     default = VehicleSimulator()
-    assert VehicleSimulator(creep="she", fastsim_grid=32).fingerprint == default.fingerprint
+    she = VehicleSimulator(creep="she")
+    # the law without FASTSIM has no grid: its grid is not part of the key
+    assert VehicleSimulator(creep="she", fastsim_grid=32).fingerprint == she.fingerprint
     fastsim = VehicleSimulator(creep="fastsim")
-    assert fastsim.fingerprint != default.fingerprint
+    assert len({default.fingerprint, she.fingerprint, fastsim.fingerprint}) == 3
     assert VehicleSimulator(creep="fastsim", fastsim_grid=32).fingerprint != fastsim.fingerprint
+    assert VehicleSimulator(creep="fastsim_table", fastsim_grid=12).fingerprint != default.fingerprint
     with pytest.raises(SimulationError):
         VehicleSimulator(creep="polach")
     # outputs name the creep law when it is not the default
     assert default.source_label == f"simulator vehicle {default.version}"
-    assert fastsim.source_label == f"simulator vehicle {default.version} (FASTSIM creep, 16 x 16)"
+    assert fastsim.source_label == (
+        f"simulator vehicle {default.version} (Kalker FASTSIM, 16 x 16 elements per contact)"
+    )
+    assert she.source_label == f"simulator vehicle {default.version} (Kalker linear, Shen-Hedrick-Elkins saturation)"
 
 
 @pytest.mark.parametrize(

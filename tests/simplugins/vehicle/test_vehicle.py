@@ -215,14 +215,18 @@ def test_vehicle_lateral_creep_force_is_kalker_on_hertz(study):
 
 
 @pytest.mark.slow  # its first run compiles the kernel a second time, with FASTSIM (~15 s from scratch)
-def test_fastsim_creep_on_tangent_track_is_close_to_the_default_law(study):
+def test_fastsim_creep_on_tangent_track_is_close_to_the_saturated_linear_theory(study):
     # On tangent track the contacts sit on the tread with small spin, where FASTSIM gives
     # Kalker's linear theory (test_creep): Y/Q, ΣY and the angle of attack of a hard-over run
-    # within 5 % of the default law's (measured 1.6 %, 1.5 %, 2.4 %); the results name the law.
+    # within 5 % of the saturated linear theory's, with FASTSIM at every contact and tabulated
+    # (the default); the results name the law.
     spec = run_spec(study, "A1", "max-force-one", "tangent")
-    she = VehicleSimulator(run_params=SHORT, workers=1).run(spec)
+    she = VehicleSimulator(run_params=SHORT, workers=1, creep="she").run(spec)
     fastsim = VehicleSimulator(run_params=SHORT, workers=1, creep="fastsim").run(spec)
+    tabulated = VehicleSimulator(run_params=SHORT, workers=1).run(spec)
     for k in ("y_over_q", "track_shift_force_kN", "attack_angle_mrad"):
         assert fastsim.maximum(k) == pytest.approx(she.maximum(k), rel=0.05), k
+        assert tabulated.maximum(k) == pytest.approx(she.maximum(k), rel=0.05), k
     assert fastsim.metadata["creep_law"] == "Kalker FASTSIM, 16 x 16 elements per contact"
+    assert tabulated.metadata["creep_law"] == "Kalker FASTSIM, 16 x 16 elements per contact, tabulated"
     assert she.metadata["creep_law"] == "Kalker linear, Shen-Hedrick-Elkins saturation"
