@@ -445,8 +445,8 @@ def _grid_position(z, points):
 @_jit
 def tabulated_delta(table, tx, ty, om, a_over_b):
     """FASTSIM's forces minus the saturated linear theory's, over ``mu N``, interpolated in
-    :func:`build_table`'s ``table`` at ``tx``, ``ty``, ``om``, ``a_over_b`` (as
-    :func:`fastsim_normalised`): multilinear over the 16 surrounding grid points, the edge
+    :func:`.fastsim.build_table`'s ``table`` at ``tx``, ``ty``, ``om``, ``a_over_b`` (as
+    :func:`.fastsim.fastsim_normalised`): multilinear over the 16 surrounding grid points, the edge
     value held outside the grid."""
     sign = 1.0
     if om < 0.0:
@@ -534,7 +534,7 @@ def rhs(t, x, dx, k, run, box, delay, track, s0, ds, hist, step, lk, lk_y0, lk_d
     the integrator's step index (the steering's precedence delay line reads ``hist``); ``ws``
     is the scratch arrays of :func:`scratch` (no allocation per call). ``fastsim``: ``None``
     for Kalker's linear theory saturated after Shen, Hedrick and Elkins, or ``(grid, table)``:
-    FASTSIM on a ``grid`` x ``grid`` grid, evaluated by :func:`.fastsim.fastsim_forces` at
+    FASTSIM on a ``grid`` x ``grid`` grid, evaluated by :func:`fastsim_forces` at
     every contact when ``table`` has one row, else interpolated in ``table``
     (:func:`.fastsim.build_table`) — a ``None`` is a type of its own, so the law without
     FASTSIM is compiled without its branch, as fast as before it existed."""
