@@ -93,7 +93,7 @@ def bench_single(seconds: float = 30.0) -> None:
 
 
 def _simulator(creep: str, **options) -> VehicleSimulator:
-    """The vehicle simulator with creep law ``creep`` (``she`` or ``fastsim[:GRID]``)."""
+    """The vehicle simulator with creep law ``creep`` (``she``, ``fastsim[:GRID]`` or ``fastsim_table[:GRID]``)."""
     law, _, grid = creep.partition(":")
     return VehicleSimulator(creep=law, **({"fastsim_grid": int(grid)} if grid else {}), **options)
 
@@ -312,8 +312,8 @@ def steady(creep: str = DEFAULT_CREEP) -> None:
     """Table 4: steady curving on R250 at 72.7 km/h without irregularity, on the reading fixed
     from the sources (:mod:`simplugins.vehicle.table4`: ΣY the largest wheelset, Y/Q the worst
     wheel, the angle of attack and the wear number the leading wheelset; the 28 distinct values;
-    the "all wheelsets" spread apart); ``creep`` the simulator's creep law, ``she`` or
-    ``fastsim[:GRID]``."""
+    the "all wheelsets" spread apart); ``creep`` the simulator's creep law, ``she``,
+    ``fastsim[:GRID]`` or ``fastsim_table[:GRID]``."""
     from simplugins.vehicle import table4
 
     study = load_study()
@@ -359,7 +359,7 @@ def steady(creep: str = DEFAULT_CREEP) -> None:
 
 
 def creep_cost(laws: list[str], repeats: int = 3) -> None:
-    """The cost of each creep law (``she``, ``fastsim[:GRID]``) on the same runs — the paper's
+    """The cost of each creep law (``she``, ``fastsim[:GRID]``, ``fastsim_table[:GRID]``) on the same runs — the paper's
     steady curve runs of A2 and B1 and a hard-over of A1 on tangent track with irregularity —
     on one process, the laws alternately ``repeats`` times (after a warm-up that compiles
     them); prints each law's median wall time and its ratio to the first law's."""

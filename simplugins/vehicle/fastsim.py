@@ -127,7 +127,12 @@ def fastsim_table(n: int) -> np.ndarray:
     arrays = cached_arrays(
         "fastsim-table", _table_key(n), [Path(__file__)], lambda: {"table": build_table(np.int64(n))}
     )
-    return arrays["table"]
+    table = arrays["table"]
+    expected = stand_in_table(n)
+    if table.shape != expected.shape or table.dtype != expected.dtype:
+        # the compiled lookup does not check its indices: a cache file of another shape is rebuilt
+        table = build_table(np.int64(n))
+    return table
 
 
 def fastsim_table_is_cached(n: int) -> bool:

@@ -119,3 +119,14 @@ def test_the_table_is_cached_on_disk_after_it_is_built(table) -> None:
     assert F.fastsim_table_is_cached(16)
     assert table.shape == (kernel.TABLE_NZ, kernel.TABLE_NZ, kernel.TABLE_NZ // 2 + 1, kernel.TABLE_NL, 2)
     assert table.dtype == np.float32
+
+
+def test_a_cached_table_of_another_shape_is_rebuilt(monkeypatch):
+    # the compiled lookup reads the table without index checks: a cache entry whose shape is not
+    # the layout's (a damaged or foreign file under the key) must not reach it
+    from simplugins.vehicle import table_cache
+
+    monkeypatch.setattr(table_cache, "cached_arrays", lambda *a, **k: {"table": np.zeros((2, 2, 2, 2, 2), np.float32)})
+    monkeypatch.setattr(F, "build_table", lambda n: F.stand_in_table(int(n)) + np.float32(1.0))
+    table = F.fastsim_table.__wrapped__(16)
+    assert table.shape == F.stand_in_table(16).shape and float(table[0, 0, 0, 0, 0]) == 1.0

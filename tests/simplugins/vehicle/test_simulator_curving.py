@@ -87,30 +87,31 @@ def _print_table4(cells, spread, title: str) -> None:
     )
 
 
+def _assert_floors(steady, law: str, title: str, capsys) -> list[table4.Cell]:
+    """Print the fixed reading's cells of ``steady`` and assert ``REACHED[law]`` as floors, with
+    the passive vehicle (no steering law, no actuator) within ±30 % on all four values."""
+    cells, spread = _cells(steady)
+    with capsys.disabled():
+        _print_table4(cells, spread, title)
+    n10, n30, n_spread = REACHED[law]
+    assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
+    assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
+    assert table4.within(spread, 0.30) >= n_spread
+    return cells
+
+
 @pytest.mark.slow
 def test_table4_comparison_with_direct_fastsim_is_the_tabulated_one(steady_fastsim, steady, capsys):
     # the table against the law it tabulates, evaluated at every contact (an independent
     # computation of the same forces): every one of the 28 values within 3 %
-    cells, spread = _cells(steady_fastsim)
-    with capsys.disabled():
-        _print_table4(cells, spread, "FASTSIM creep (16 x 16) at every contact")
-    n10, n30, n_spread = REACHED["fastsim"]
-    assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
-    assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
-    assert table4.within(spread, 0.30) >= n_spread
+    cells = _assert_floors(steady_fastsim, "fastsim", "FASTSIM creep (16 x 16) at every contact", capsys)
     for direct, tabulated in zip(cells, _cells(steady)[0]):
         assert tabulated.value == pytest.approx(direct.value, rel=0.03), (direct.scheme, direct.quantity)
 
 
 @pytest.mark.slow
 def test_table4_comparison_with_she(steady_she, steady, capsys):
-    cells, spread = _cells(steady_she)
-    with capsys.disabled():
-        _print_table4(cells, spread, "Kalker linear, Shen-Hedrick-Elkins saturation")
-    n10, n30, n_spread = REACHED["she"]
-    assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
-    assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
-    assert table4.within(spread, 0.30) >= n_spread
+    _assert_floors(steady_she, "she", "Kalker linear, Shen-Hedrick-Elkins saturation", capsys)
     # large spin at the flange root: FASTSIM leaves the fully steered leading wheelset an angle of
     # attack several times the saturated linear theory's (docs/vehicle-simulator.md)
     for s in ("A1", "B1", "C1"):
@@ -121,14 +122,7 @@ def test_table4_comparison_with_she(steady_she, steady, capsys):
 def test_table4_comparison(steady, capsys):
     """The bundled study's creep law (the default, tabulated FASTSIM): floors of what it reaches
     on the fixed reading (measured 15 within ±10 %, 27 within ±30 %; the spread 19 of 24)."""
-    cells, spread = _cells(steady)
-    with capsys.disabled():
-        _print_table4(cells, spread, "default creep law (tabulated FASTSIM, the bundled study's)")
-    n10, n30, n_spread = REACHED["fastsim_table"]
-    # the passive vehicle (no steering law, no actuator) within ±30 % on all four values
-    assert all(abs(c.deviation) <= 0.30 for c in cells if c.scheme == "passive")
-    assert table4.within(cells, 0.10) >= n10 and table4.within(cells, 0.30) >= n30
-    assert table4.within(spread, 0.30) >= n_spread
+    _assert_floors(steady, "fastsim_table", "default creep law (tabulated FASTSIM, the bundled study's)", capsys)
 
 
 @pytest.mark.slow
