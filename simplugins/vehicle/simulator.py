@@ -362,8 +362,10 @@ class VehicleSimulator(Simulator):
 
     @property
     def source_label(self) -> str:
-        """How outputs name this source; a creep law other than the default is named."""
-        notes = [] if (self.creep, self.fastsim_grid) == (DEFAULT_CREEP, DEFAULT_FASTSIM_GRID) else [self.creep_label]
+        """How outputs name this source: with its creep law, the default's too (it decides every
+        contact force, so the reader of a worksheet or report sees it), and an integrator other
+        than the default."""
+        notes = [self.creep_label]
         rtol = self.run_params.rtol
         if rtol != RunParams().rtol:
             notes.append("fixed RK4 steps" if rtol <= 0 else f"step tolerance {rtol:g}")

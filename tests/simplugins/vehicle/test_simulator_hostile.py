@@ -95,11 +95,12 @@ def test_a_study_chooses_fixed_steps_or_another_tolerance_and_outputs_say_so():
     tight = VehicleSimulator.from_config({"tolerance": 0.01}, location="t")
     assert (fixed.run_params.rtol, tight.run_params.rtol) == (0.0, 0.01)
     assert len({default.fingerprint, fixed.fingerprint, tight.fingerprint}) == 3
-    assert fixed.source_label == f"simulator vehicle {default.version} (fixed RK4 steps)"
-    assert tight.source_label == f"simulator vehicle {default.version} (step tolerance 0.01)"
+    law = "Kalker FASTSIM, 16 x 16 elements per contact, tabulated"
+    assert fixed.source_label == f"simulator vehicle {default.version} ({law}; fixed RK4 steps)"
+    assert tight.source_label == f"simulator vehicle {default.version} ({law}; step tolerance 0.01)"
 
 
-def test_the_creep_law_is_part_of_the_results_key_and_outputs_name_one_not_the_default():
+def test_the_creep_law_is_part_of_the_results_key_and_outputs_name_it():
     default = VehicleSimulator()
     she = VehicleSimulator(creep="she")
     # the law without FASTSIM has no grid: its grid is not part of the key
@@ -110,8 +111,10 @@ def test_the_creep_law_is_part_of_the_results_key_and_outputs_name_one_not_the_d
     assert VehicleSimulator(creep="fastsim_table", fastsim_grid=12).fingerprint != default.fingerprint
     with pytest.raises(SimulationError):
         VehicleSimulator(creep="polach")
-    # outputs name the creep law when it is not the default
-    assert default.source_label == f"simulator vehicle {default.version}"
+    # outputs name the creep law, the default's too: it decides every contact force
+    assert default.source_label == (
+        f"simulator vehicle {default.version} (Kalker FASTSIM, 16 x 16 elements per contact, tabulated)"
+    )
     assert fastsim.source_label == (
         f"simulator vehicle {default.version} (Kalker FASTSIM, 16 x 16 elements per contact)"
     )
