@@ -67,7 +67,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fmea.errors import FaultTreeError
-from fmea.faulttree.bdd import BDD, MAX_MEMO, ZDD, BddSizeError, minimal_solutions
+from fmea.faulttree import bdd_fast
+from fmea.faulttree.bdd import BDD, MAX_MEMO, ZDD, BddSizeError, Combinators, HandOver, minimal_solutions
 from fmea.faulttree.model import FaultTree
 from fmea.faulttree.modules import AND, ATLEAST, NOT, OR, XOR, ModulePlan, build_circuit, height_order, plan_modules
 
@@ -239,35 +240,54 @@ def _where(ft: FaultTree) -> str:
     return f"fault tree {ft.name!r}" if ft.name else f"fault tree with top {ft.top!r}"
 
 
-def _build_module(bdd: BDD, plan: ModulePlan, j: int) -> int:
+def _gate(bdd: Combinators, t: int, k: int, fs: list[int]) -> int:
+    if t == AND:
+        return bdd.and_all(fs)
+    if t == OR:
+        return bdd.or_all(fs)
+    if t == NOT:
+        return bdd.NOT(fs[0])
+    if t == XOR:
+        return bdd.xor_all(fs)
+    if t == ATLEAST:
+        return bdd.atleast(k, fs)
+    raise AssertionError(t)  # pragma: no cover - the circuit has no other gate kinds
+
+
+def _build_module(bdd: Combinators, plan: ModulePlan, j: int) -> tuple[int, Combinators]:
+    """Module ``j``'s diagram, and the manager that holds it: once the Python BDD reaches
+    :data:`fmea.faulttree.bdd_fast.FAST_MIN_NODES` nodes, the compiled one, which does the
+    operation that stopped again from its start (same nodes, same ids)."""
     c = plan.circuit
     mod = plan.modules[j]
     op, kids, level_of = c.op, c.kids, plan.level_of
     node = mod.node
     if node < 2:  # a constant top
-        return node
+        return node, bdd
     value: dict[int, int] = {}
     for x in mod.vars:
-        value[x] = bdd.variable(level_of[x])
+        value[x], bdd = _handing_over(bdd, _variable, level_of[x])
     for n in mod.gates:
         fs = [value[x] for x in kids[n]]
-        t = op[n]
-        if t == AND:
-            r = bdd.and_all(fs)
-        elif t == OR:
-            r = bdd.or_all(fs)
-        elif t == NOT:
-            r = bdd.NOT(fs[0])
-        elif t == XOR:
-            r = bdd.xor_all(fs)
-        elif t == ATLEAST:
-            r = bdd.atleast(c.k[n], fs)
-        else:  # pragma: no cover - the circuit has no other gate kinds
-            raise AssertionError(t)
-        value[n] = r
+        value[n], bdd = _handing_over(bdd, _gate, op[n], c.k[n], fs)
         if bdd.memo_size() > MAX_MEMO:
             bdd.clear_caches()
-    return value[node]
+    return value[node], bdd
+
+
+def _variable(bdd: Combinators, level: int) -> int:
+    return bdd.variable(level)
+
+
+def _handing_over(bdd: Combinators, work: Callable[..., int], *args: Any) -> tuple[int, Combinators]:
+    """``work(bdd, *args)``, or, when the Python BDD stops with :class:`HandOver`, ``work``
+    again on the compiled manager that takes it over; the result and the manager that holds it."""
+    try:
+        return work(bdd, *args), bdd
+    except HandOver:
+        assert isinstance(bdd, BDD)  # the compiled manager never hands over
+        fast = bdd_fast.FastBdd(bdd)
+        return work(fast, *args), fast
 
 
 #: Variable order heuristics: ``"height"`` (the default) visits each gate's children
@@ -314,14 +334,20 @@ def compile_tree(
     pruned = [e for e in variable_order(tree) if e not in present]
     nlevels = plan.nlevels + len(pruned)
     bdd = BDD(nlevels, max_nodes=max_nodes)
+    bdd.hand_over_at(bdd_fast.FAST_MIN_NODES)
+    manager: Combinators = bdd
     roots = []
     try:
         for j in range(len(plan.modules)):
-            roots.append(_build_module(bdd, plan, j))
-            if bdd.memo_size() > MAX_MEMO // 4:
-                bdd.clear_caches()
+            root, manager = _build_module(manager, plan, j)
+            roots.append(root)
+            if manager.memo_size() > MAX_MEMO // 4:
+                manager.clear_caches()
     except BddSizeError as exc:
         raise BddSizeError(_where(ft), exc.message, exc.nodes) from None
+    if isinstance(manager, bdd_fast.FastBdd):
+        manager.export()
+    bdd.hand_over_at(bdd.max_nodes)
     bdd.clear_caches()
     events = in_diagram + pruned
     event_levels = [lv for lv, e in enumerate(plan.level_event) if e is not None]

@@ -21,7 +21,8 @@ family and 1 the family holding only the empty set.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from array import array
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, overload
 
 from fmea.errors import FaultTreeError
@@ -59,6 +60,21 @@ def _size_error(limit: int) -> BddSizeError:
     )
 
 
+def int_array(xs: Sequence[int]) -> Any:
+    """A sequence of ints as an int64 numpy array (a list through ``array('q')``, ten
+    times faster than ``np.asarray`` on a list)."""
+    import numpy as np
+
+    if isinstance(xs, list):
+        return np.frombuffer(array("q", xs), dtype=np.int64)
+    return np.asarray(xs, dtype=np.int64)
+
+
+class HandOver(Exception):
+    """A BDD reached the size set by ``hand_over_at``: the operation is to be done again by the
+    compiled manager (the nodes made so far stay valid)."""
+
+
 @overload
 def reachable_nodes(lo: list[int], hi: list[int], roots: Sequence[int], limit: None = None) -> list[int]: ...
 @overload
@@ -85,13 +101,11 @@ def reachable_nodes(lo: list[int], hi: list[int], roots: Sequence[int], limit: i
     return sorted(seen)
 
 
-def _reachable_numpy(lo_list: list[int], hi_list: list[int], root: int) -> list[int]:
+def _reachable_numpy(lo: Any, hi: Any, root: int) -> list[int]:
     """Nodes reachable from ``root`` (ascending id) by waves with numpy, one wave per
-    level at most: for large diagrams with few levels."""
+    level at most: for large diagrams with few levels. ``lo`` and ``hi`` are int64 arrays."""
     import numpy as np
 
-    lo = np.asarray(lo_list, dtype=np.int64)
-    hi = np.asarray(hi_list, dtype=np.int64)
     seen = np.zeros(len(lo), dtype=bool)
     seen[root] = True
     frontier = np.array([root], dtype=np.int64)
@@ -141,7 +155,75 @@ def _term_xor(bdd: BDD, a: int, b: int) -> int:
 _TERMINAL = (_term_and, _term_or, _term_xor)
 
 
-class BDD:
+class Combinators:
+    """The gate combinators over a manager's ``mk``, ``AND``, ``OR``, ``XOR`` and its
+    ``var``, ``lo``, ``hi`` (shared by :class:`BDD` and the compiled
+    :class:`fmea.faulttree.bdd_fast.FastBdd`)."""
+
+    var: Any
+    lo: Any
+    hi: Any
+    mk: Callable[[int, int, int], int]
+    variable: Callable[[int], int]
+    NOT: Callable[[int], int]
+    memo_size: Callable[[], int]
+    clear_caches: Callable[[], None]
+    AND: Callable[[int, int], int]
+    OR: Callable[[int, int], int]
+    XOR: Callable[[int, int], int]
+
+    def _literal_chain(self, fs: list[int], conj: bool) -> list[int]:
+        """Replace the plain variables among ``fs`` by one chain node built directly (an
+        AND or OR of n variables is n nodes; folding them pairwise would copy chains
+        n log n times)."""
+        var, lo, hi = self.var, self.lo, self.hi
+        lits = sorted({var[f] for f in fs if f >= 2 and lo[f] == 0 and hi[f] == 1})
+        if len(lits) < 2:
+            return fs
+        rest = [f for f in fs if not (f >= 2 and lo[f] == 0 and hi[f] == 1)]
+        r = 1 if conj else 0
+        for v in reversed(lits):
+            r = self.mk(v, 0, r) if conj else self.mk(v, r, 1)
+        return [r, *rest]
+
+    def and_all(self, fs: Sequence[int]) -> int:
+        """Conjunction of several functions (balanced, to keep intermediates small)."""
+        return self._fold(self._literal_chain(list(fs), True), self.AND, 1)
+
+    def or_all(self, fs: Sequence[int]) -> int:
+        """Disjunction of several functions (balanced)."""
+        return self._fold(self._literal_chain(list(fs), False), self.OR, 0)
+
+    def xor_all(self, fs: Sequence[int]) -> int:
+        """Parity of several functions (balanced)."""
+        return self._fold(list(fs), self.XOR, 0)
+
+    @staticmethod
+    def _fold(fs: list[int], op, unit: int) -> int:
+        if not fs:
+            return unit
+        while len(fs) > 1:
+            fs = [op(fs[i], fs[i + 1]) if i + 1 < len(fs) else fs[i] for i in range(0, len(fs), 2)]
+        return fs[0]
+
+    def atleast(self, k: int, fs: Sequence[int]) -> int:
+        """True when at least ``k`` of ``fs`` are true: T(i, k) = f_i·T(i+1, k-1) + ¬f_i·T(i+1, k),
+        built as OR(AND(f_i, T(i+1, k-1)), T(i+1, k)) with a table over (i, k)."""
+        n = len(fs)
+        # row[j] = T(i, j) for the current i, j = 0..k
+        row = [1] + [0] * k  # i = n: T(n, 0) = 1, T(n, j>0) = 0
+        for i in range(n - 1, -1, -1):
+            new = [1] * (k + 1)
+            for j in range(1, k + 1):
+                if n - i < j:
+                    new[j] = 0
+                else:
+                    new[j] = self.OR(self.AND(fs[i], row[j - 1]), row[j])
+            row = new
+        return row[k]
+
+
+class BDD(Combinators):
     """An ROBDD manager over ``nvars`` variables (levels 0..nvars-1)."""
 
     def __init__(self, nvars: int, max_nodes: int | None = None) -> None:
@@ -151,6 +233,9 @@ class BDD:
         self.lo: list[int] = [0, 1]
         self.hi: list[int] = [0, 1]
         self.max_nodes = DEFAULT_MAX_NODES if max_nodes is None else max_nodes
+        #: the largest node id an operation may make: the size limit, or the size at which
+        #: it hands over to the compiled manager (:meth:`hand_over_at`)
+        self.stop_at = self.max_nodes
         #: pair keys are ``(a << shift) | b``: ints hash faster than tuples and are not
         #: tracked by the cyclic garbage collector (millions of tuples were)
         self.shift = _key_shift(self.max_nodes)
@@ -160,21 +245,62 @@ class BDD:
         self._xor: dict[int, int] = {}
         self._not: dict[int, int] = {}
         self._reach: dict[int, list[int]] = {}
+        self._arrays: tuple[int, Any, Any, Any] | None = None
+        #: nodes appended by the compiled manager, not yet in the unique tables (see
+        #: :meth:`adopt`): (first id, their levels, their keys)
+        self._unindexed: tuple[int, Any, Any] | None = None
 
     def __len__(self) -> int:
         return len(self.var)
+
+    def arrays(self) -> tuple[Any, Any, Any]:
+        """``var``, ``lo``, ``hi`` as int64 numpy arrays (kept while no node is added)."""
+        n = len(self.var)
+        if self._arrays is None or self._arrays[0] != n:
+            self._arrays = (n, int_array(self.var), int_array(self.lo), int_array(self.hi))
+        return self._arrays[1:]
+
+    def adopt(self, var: Any, lo: Any, hi: Any) -> None:
+        """Take the nodes ``len(self)`` to ``len(var) - 1`` made elsewhere with the same
+        unique-table semantics (``var``, ``lo``, ``hi``: int64 arrays of every node's level
+        and children, this manager's nodes first). Their unique-table entries are made when
+        an operation first needs them: most diagrams are only evaluated once built."""
+        start = len(self.var)
+        self.var.extend(var[start:].tolist())
+        self.lo.extend(lo[start:].tolist())
+        self.hi.extend(hi[start:].tolist())
+        self._unindexed = (start, var[start:], (lo[start:] << self.shift) | hi[start:])
+        self._arrays = (len(self.var), var, lo, hi)
+
+    def _index(self) -> None:
+        """Enter the adopted nodes in the unique tables, level by level (grouped with
+        numpy: a loop over a million nodes in Python costs what compiling them saved)."""
+        import numpy as np
+
+        assert self._unindexed is not None
+        start, levels, keys = self._unindexed
+        self._unindexed = None
+        ids = np.arange(start, start + len(levels), dtype=np.int64)
+        order = np.argsort(levels, kind="stable")
+        found, starts = np.unique(levels[order], return_index=True)
+        bounds = [*starts.tolist(), len(order)]
+        for j, lv in enumerate(found.tolist()):
+            part = order[bounds[j] : bounds[j + 1]]
+            self._unique[lv].update(zip(keys[part].tolist(), ids[part].tolist()))
 
     def mk(self, v: int, lo: int, hi: int) -> int:
         """The node ``v ? hi : lo``, reduced and unique."""
         if lo == hi:
             return lo
+        if self._unindexed is not None:
+            self._index()
         table = self._unique[v]
         key = (lo << self.shift) | hi
         node = table.get(key)
         if node is None:
             node = len(self.var)
-            if node > self.max_nodes:
-                raise _size_error(self.max_nodes)
+            if node > self.stop_at:
+                raise self._over(node)
             self.var.append(v)
             self.lo.append(lo)
             self.hi.append(hi)
@@ -184,6 +310,14 @@ class BDD:
     def variable(self, v: int) -> int:
         """The function x_v."""
         return self.mk(v, 0, 1)
+
+    def hand_over_at(self, nodes: int) -> None:
+        """Past ``nodes`` nodes, an operation stops with :class:`HandOver`."""
+        self.stop_at = min(self.max_nodes, nodes)
+
+    def _over(self, node: int) -> Exception:
+        """Why node number ``node`` may not be made."""
+        return _size_error(self.max_nodes) if node > self.max_nodes else HandOver()
 
     # ------------------------------------------------------------------ apply
     def _apply(self, op: int, f: int, g: int) -> int:
@@ -201,6 +335,8 @@ class BDD:
             return r
         cache = (self._and, self._or, self._xor)[op]
         s = self.shift
+        if self._unindexed is not None:
+            self._index()
         if f > g:
             f, g = g, f
         key = (f << s) | g
@@ -209,7 +345,7 @@ class BDD:
             return r
         var, lo, hi = self.var, self.lo, self.hi
         unique = self._unique
-        limit = self.max_nodes
+        limit = self.stop_at
         stack: list[tuple] = []
         push = stack.append
         a, b = f, g
@@ -289,7 +425,7 @@ class BDD:
                         if r is None:
                             r = len(var)
                             if r > limit:
-                                raise _size_error(limit)
+                                raise self._over(r)
                             var.append(v)
                             lo.append(rl)
                             hi.append(rh)
@@ -336,56 +472,6 @@ class BDD:
             memo[r] = n
         return memo[f]
 
-    def _literal_chain(self, fs: list[int], conj: bool) -> list[int]:
-        """Replace the plain variables among ``fs`` by one chain node built directly (an
-        AND or OR of n variables is n nodes; folding them pairwise would copy chains
-        n log n times)."""
-        var, lo, hi = self.var, self.lo, self.hi
-        lits = sorted({var[f] for f in fs if f >= 2 and lo[f] == 0 and hi[f] == 1})
-        if len(lits) < 2:
-            return fs
-        rest = [f for f in fs if not (f >= 2 and lo[f] == 0 and hi[f] == 1)]
-        r = 1 if conj else 0
-        for v in reversed(lits):
-            r = self.mk(v, 0, r) if conj else self.mk(v, r, 1)
-        return [r, *rest]
-
-    def and_all(self, fs: Sequence[int]) -> int:
-        """Conjunction of several functions (balanced, to keep intermediates small)."""
-        return self._fold(self._literal_chain(list(fs), True), self.AND, 1)
-
-    def or_all(self, fs: Sequence[int]) -> int:
-        """Disjunction of several functions (balanced)."""
-        return self._fold(self._literal_chain(list(fs), False), self.OR, 0)
-
-    def xor_all(self, fs: Sequence[int]) -> int:
-        """Parity of several functions (balanced)."""
-        return self._fold(list(fs), self.XOR, 0)
-
-    @staticmethod
-    def _fold(fs: list[int], op, unit: int) -> int:
-        if not fs:
-            return unit
-        while len(fs) > 1:
-            fs = [op(fs[i], fs[i + 1]) if i + 1 < len(fs) else fs[i] for i in range(0, len(fs), 2)]
-        return fs[0]
-
-    def atleast(self, k: int, fs: Sequence[int]) -> int:
-        """True when at least ``k`` of ``fs`` are true: T(i, k) = f_i·T(i+1, k-1) + ¬f_i·T(i+1, k),
-        built as OR(AND(f_i, T(i+1, k-1)), T(i+1, k)) with a table over (i, k)."""
-        n = len(fs)
-        # row[j] = T(i, j) for the current i, j = 0..k
-        row = [1] + [0] * k  # i = n: T(n, 0) = 1, T(n, j>0) = 0
-        for i in range(n - 1, -1, -1):
-            new = [1] * (k + 1)
-            for j in range(1, k + 1):
-                if n - i < j:
-                    new[j] = 0
-                else:
-                    new[j] = self.OR(self.AND(fs[i], row[j - 1]), row[j])
-            row = new
-        return row[k]
-
     def memo_size(self) -> int:
         """Entries in the apply memo tables."""
         return len(self._and) + len(self._or) + len(self._xor)
@@ -412,7 +498,8 @@ class BDD:
         return nodes
 
     def _reachable_numpy(self, root: int) -> list[int]:
-        return _reachable_numpy(self.lo, self.hi, root)
+        _, lo, hi = self.arrays()
+        return _reachable_numpy(lo, hi, root)
 
     def eval_at_zero(self, root: int, zero: Sequence[int] | None = None) -> int:
         """Value of the function when every variable v is ``zero[v]`` (0 when omitted)."""
@@ -445,15 +532,14 @@ class BDD:
         so the same result to the last bit)."""
         import numpy as np
 
-        ids = np.asarray(nodes, dtype=np.int64)
-        lv = np.asarray(self.var, dtype=np.int64)[ids]
-
-        def pos(children: list[int]):  # 0 and 1 are the terminals, node k of ids at k + 2
-            c = np.asarray(children, dtype=np.int64)[ids]
-            return np.where(c < 2, c, np.searchsorted(ids, c) + 2)
-
-        lo_pos = pos(self.lo)
-        hi_pos = pos(self.hi)
+        var, lo, hi = self.arrays()
+        ids = int_array(nodes)
+        lv = var[ids]
+        at = np.zeros(len(var), dtype=np.int64)  # 0 and 1 are the terminals, node ids[k] at k + 2
+        at[1] = 1
+        at[ids] = np.arange(2, len(ids) + 2)
+        lo_pos = at[lo[ids]]
+        hi_pos = at[hi[ids]]
         value = np.zeros(len(nodes) + 2)
         value[1] = 1.0
         pv = np.asarray(p, dtype=float)[lv]
@@ -557,7 +643,7 @@ class ZDD:
             if self.nvars <= NUMPY_MAX_LEVELS:
                 nodes = reachable_nodes(self.lo, self.hi, [root], NUMPY_NODES)
                 if nodes is None:
-                    nodes = _reachable_numpy(self.lo, self.hi, root)
+                    nodes = _reachable_numpy(int_array(self.lo), int_array(self.hi), root)
             else:
                 nodes = reachable_nodes(self.lo, self.hi, [root])
             self._reach[root] = nodes
