@@ -233,3 +233,23 @@ def rehash_unique(nodes, n, size):
             s = (s + 1) & mask
         utab[s] = i
     return utab
+
+
+@_jit
+def probability(nodes, root, p):
+    """P(f = 1) of node ``root`` for independent levels with P(x_v = 1) = p[v], by the
+    Shannon expansion over the nodes below it in ascending id (children first), with
+    ``BDD.probability``'s expression, so the same result to the last bit."""
+    reach = np.zeros(root + 1, dtype=np.bool_)
+    reach[root] = True
+    for n in range(root, 1, -1):
+        if reach[n]:
+            reach[nodes[n, 1]] = True
+            reach[nodes[n, 2]] = True
+    value = np.zeros(root + 1)
+    value[1] = 1.0
+    for n in range(2, root + 1):
+        if reach[n]:
+            pv = p[nodes[n, 0]]
+            value[n] = pv * value[nodes[n, 2]] + (1.0 - pv) * value[nodes[n, 1]]
+    return value[root]

@@ -249,6 +249,9 @@ class BDD(Combinators):
         #: nodes appended by the compiled manager, not yet in the unique tables (see
         #: :meth:`adopt`): (first id, their levels, their keys)
         self._unindexed: tuple[int, Any, Any] | None = None
+        #: the node rows (level, low, high) of the compiled manager whose nodes were adopted:
+        #: their probability is evaluated by its kernel
+        self._rows: Any = None
 
     def __len__(self) -> int:
         return len(self.var)
@@ -260,11 +263,13 @@ class BDD(Combinators):
             self._arrays = (n, int_array(self.var), int_array(self.lo), int_array(self.hi))
         return self._arrays[1:]
 
-    def adopt(self, var: Any, lo: Any, hi: Any) -> None:
-        """Take the nodes ``len(self)`` to ``len(var) - 1`` made elsewhere with the same
-        unique-table semantics (``var``, ``lo``, ``hi``: int64 arrays of every node's level
-        and children, this manager's nodes first). Their unique-table entries are made when
-        an operation first needs them: most diagrams are only evaluated once built."""
+    def adopt(self, rows: Any) -> None:
+        """Take the nodes ``len(self)`` to ``len(rows) - 1`` made elsewhere with the same
+        unique-table semantics (``rows``: an int64 array of every node's level and children,
+        this manager's nodes first). Their unique-table entries are made when an operation
+        first needs them: most diagrams are only evaluated once built."""
+        var, lo, hi = rows[:, 0], rows[:, 1], rows[:, 2]
+        self._rows = rows
         start = len(self.var)
         self.var.extend(var[start:].tolist())
         self.lo.extend(lo[start:].tolist())
@@ -516,6 +521,10 @@ class BDD(Combinators):
         is then evaluated on the arrays, element by element."""
         if root < 2:
             return float(root)
+        if self._rows is not None and self._rows.shape[0] > root and all(type(x) is float for x in p):
+            from fmea.faulttree import bdd_fast
+
+            return bdd_fast.probability(self._rows, root, p)
         nodes = self.reachable(root)
         if len(nodes) >= NUMPY_NODES and all(type(x) is float for x in p):
             return self._probability_by_level(nodes, p)

@@ -17,6 +17,7 @@ against the work, and the compiled code is cached on disk (``cache=True``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from fmea.faulttree.bdd import BDD, Combinators, _size_error, int_array
@@ -45,7 +46,7 @@ def _load():
     if _kernels is None:
         from fmea.faulttree import _bdd_kernels as k
 
-        _kernels = (k.apply, k.negate, k.mk, k.rehash_unique, k.rehash_computed)
+        _kernels = (k.apply, k.negate, k.mk, k.rehash_unique, k.rehash_computed, k.probability)
     return _kernels
 
 
@@ -181,9 +182,17 @@ class FastBdd(Combinators):
 
         bdd = self.bdd
         n = len(self)
-        nodes = self.nodes[:n]
-        bdd.adopt(nodes[:, 0].copy(), nodes[:, 1].copy(), nodes[:, 2].copy())
+        bdd.adopt(self.nodes[:n])
         known = np.flatnonzero(self.neg[:n])
         bdd._not.update(zip(known.tolist(), self.neg[known].tolist()))
         bdd.hand_over_at(bdd.max_nodes)
         return bdd
+
+
+def probability(nodes: Any, root: int, p: Sequence[float]) -> float:
+    """P(f = 1) of node ``root`` of the node rows ``nodes`` (level, low, high), for
+    independent levels with P(x_v = 1) = p[v]: ``BDD.probability`` compiled, for a diagram
+    that went through :class:`FastBdd` (its kernels are loaded by then)."""
+    import numpy as np
+
+    return float(_load()[5](nodes, root, np.asarray(p, dtype=np.float64)))

@@ -43,6 +43,8 @@ def _same_diagram(ft: FaultTree, at: int) -> None:
         fast = compile_tree(ft)
     assert fast.roots == slow.roots
     assert (fast.bdd.var, fast.bdd.lo, fast.bdd.hi) == (slow.bdd.var, slow.bdd.lo, slow.bdd.hi)
+    # the compiled probability pass: the Python expansion's result to the last bit
+    assert fast.probability() == slow.probability()
     assert math.isclose(fast.probability(), brute_force(ft)[0], rel_tol=1e-9, abs_tol=1e-15)
     bdd = fast.bdd
     assert bdd.stop_at == bdd.max_nodes  # later passes may grow the diagram freely
