@@ -241,3 +241,106 @@ def rehash_memo(wa, wb, wr, size):
             nb[s] = wb[i]
             nr[s] = wr[i]
     return na, nb, nr
+
+
+@_jit
+def minsol_limited(
+    bvar, blo, bhi, root, k0, flip, weight, ma, mb, mr, mcnt, zvar, zlo, zhi, utab, wa, wb, wr, cnt, limit, stk, wstk
+):
+    """MinSol(root) with at most ``k0`` elements per set, as the order-limited loop of
+    ``minimal_solutions``: memo on (node, k) in ``ma``/``mb``/``mr`` (its count in
+    ``mcnt[1]``), ``weight[v]`` what level v adds to a set's order, ``flip[v]`` level v read
+    as its complement; returns (result, status)."""
+    zm = np.full(bvar.size, -1, dtype=np.int8)  # f with every variable false, per node
+    top = 0
+    n = root
+    k = k0
+    r = _quick(n, k, bvar, blo, bhi, flip, zm, ma, mb, mr)
+    if r >= 0:
+        return r, OK
+    while True:  # node n with budget k: its low part first
+        v = bvar[n]
+        f0 = bhi[n] if flip[v] else blo[n]
+        low = _quick(f0, k, bvar, blo, bhi, flip, zm, ma, mb, mr)
+        if low < 0:
+            stk[top, 0] = 0
+            stk[top, 1] = n
+            stk[top, 2] = k
+            top += 1
+            n = f0
+            continue
+        while True:  # low known: the high part with the budget less v's weight
+            kh = k - weight[bvar[n]]
+            high = 0  # no set through this variable fits the order limit
+            if kh >= 0:
+                g1 = blo[n] if flip[bvar[n]] else bhi[n]
+                high = _quick(g1, kh, bvar, blo, bhi, flip, zm, ma, mb, mr)
+                if high < 0:
+                    stk[top, 0] = 1
+                    stk[top, 1] = n
+                    stk[top, 2] = k
+                    stk[top, 3] = low
+                    top += 1
+                    n = g1
+                    k = kh
+                    break  # descend into the high part
+            while True:  # both known: build, memoise, hand upwards
+                w, st = without(high, low, zvar, zlo, zhi, utab, wa, wb, wr, cnt, limit, wstk)
+                if st != OK:
+                    return -1, st
+                r = mk(bvar[n], low, w, zvar, zlo, zhi, utab, cnt, limit)
+                if r < 0:
+                    return -1, FULL if r == -1 else SIZE
+                if not memo_put(n, k, r, ma, mb, mr, mcnt):
+                    return -1, FULL
+                if top == 0:
+                    return r, OK
+                top -= 1
+                n = stk[top, 1]
+                k = stk[top, 2]
+                if stk[top, 0] == 0:
+                    low = r
+                    break  # the parent's high part
+                low = stk[top, 3]
+                high = r
+
+
+@_jit
+def _quick(n, k, bvar, blo, bhi, flip, zm, ma, mb, mr):
+    """The result for (n, k) when it needs no work: a terminal, the empty set only (k <= 0:
+    f with every variable false), or memoised; else -1."""
+    if n < 2:
+        return n
+    if k <= 0:
+        m = n
+        while m >= 2 and zm[m] < 0:
+            m = bhi[m] if flip[bvar[m]] else blo[m]
+        r = m if m < 2 else zm[m]
+        m = n
+        while m >= 2 and zm[m] < 0:  # memoise along the path
+            zm[m] = r
+            m = bhi[m] if flip[bvar[m]] else blo[m]
+        return r
+    return memo_get(n, k, ma, mb, mr)
+
+
+@_jit
+def min_order(root, zvar, zlo, zhi, weight):
+    """The smallest weighted order of a set of ZBDD ``root`` (1 << 60 for the empty family)."""
+    big = 1 << 60
+    if root < 2:
+        return 0 if root == 1 else big
+    reach = np.zeros(root + 1, dtype=np.bool_)
+    reach[root] = True
+    for n in range(root, 1, -1):
+        if reach[n]:
+            reach[zlo[n]] = True
+            reach[zhi[n]] = True
+    m = np.full(root + 1, big, dtype=np.int64)
+    m[1] = 0
+    for n in range(2, root + 1):
+        if reach[n]:
+            a = m[zlo[n]]
+            b = weight[zvar[n]] + m[zhi[n]]
+            m[n] = a if a < b else b
+    return m[root]

@@ -529,9 +529,9 @@ def _families(ft: FaultTree, max_order: int | None) -> CutSetFamilies:
 def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     """The minimal-solution families of every module of ``c`` (order <= ``max_order``).
 
-    Without an order limit, a manager of at least
-    :data:`fmea.faulttree.zdd_fast.FAST_MIN_NODES` nodes is solved by the compiled kernel
-    (same algorithm, same ZBDD node for node), else by the Python loop."""
+    A manager of at least :data:`fmea.faulttree.zdd_fast.FAST_MIN_NODES` nodes is solved
+    by the compiled kernels (same algorithm, same ZBDD node for node), else by the Python
+    loop."""
     from fmea.faulttree import zdd_fast
 
     bdd = c.bdd
@@ -544,7 +544,7 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     roots = []
     any_flip = False
     fast = None
-    if k is None and len(bdd) >= zdd_fast.FAST_MIN_NODES:
+    if len(bdd) >= zdd_fast.FAST_MIN_NODES:
         fast = zdd_fast.FastZdd(bdd, c.nlevels, z.max_nodes)
     for mod, root in zip(c.plan.modules, c.roots):
         f = root
@@ -554,17 +554,22 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
             flip[mod.level] = True
             zero[mod.level] = 1
             any_flip = True
-        if fast is not None:
+        if fast is not None and k is None:
             roots.append(fast.solve(f, flip if any_flip else None))
             continue
-        r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
+        if fast is not None and k is not None:
+            r = fast.solve_limited(f, k, flip, weight)
+            mo = fast.min_order(r, weight)
+        else:
+            r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
+            mo = _min_order(z, r, weight)
         roots.append(r)
-        mo = _min_order(z, r, weight)
         min_order.append(mo)
         if mod.level is not None:
             weight[mod.level] = mo if k is None or mo <= k else k + 1
     if fast is not None:
         fast.export(z)
+    if fast is not None and k is None:
         for mod, r in zip(c.plan.modules, roots):
             mo = _min_order(z, r, weight)
             min_order.append(mo)

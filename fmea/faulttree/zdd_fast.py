@@ -16,7 +16,6 @@ against the work, and the compiled code is cached on disk (``cache=True``).
 
 from __future__ import annotations
 
-from array import array
 from collections.abc import Sequence
 
 #: BDDs of at least this many nodes get their minimal solutions from the compiled kernel.
@@ -37,7 +36,7 @@ def _load():
     if _kernels is None:
         from fmea.faulttree import _zdd_kernels as k
 
-        _kernels = (k.minsol, k.rehash_unique, k.rehash_memo)
+        _kernels = (k.minsol, k.rehash_unique, k.rehash_memo, k.minsol_limited, k.min_order)
     return _kernels
 
 
@@ -73,21 +72,23 @@ class FastZdd:
         self.wstk = np.zeros((nvars + 2, 7), dtype=np.int64)
 
     def _sync_bdd(self) -> None:
-        """Read the BDD nodes made since the last call (NOT adds some)."""
+        """Read the BDD nodes made since the last call (NOT adds some): the first time the
+        BDD's own arrays, then the new tail of its lists."""
         import numpy as np
 
-        old = self.bvar.size
+        from fmea.faulttree.bdd import int_array
+
         bdd = self.bdd
+        if self.bvar.size == 0:
+            self.bvar, self.blo, self.bhi = (np.ascontiguousarray(a) for a in bdd.arrays())
+            self.memo = np.full(self.bvar.size, -1, dtype=np.int64)
+        old = self.bvar.size
         if len(bdd.var) == old:
             return
         tail = slice(old, len(bdd.var))
-
-        def ints(xs: list[int]) -> np.ndarray:  # array('q') reads a list 10x faster
-            return np.frombuffer(array("q", xs), dtype=np.int64)
-
-        self.bvar = np.concatenate((self.bvar, ints(bdd.var[tail])))
-        self.blo = np.concatenate((self.blo, ints(bdd.lo[tail])))
-        self.bhi = np.concatenate((self.bhi, ints(bdd.hi[tail])))
+        self.bvar = np.concatenate((self.bvar, int_array(bdd.var[tail])))
+        self.blo = np.concatenate((self.blo, int_array(bdd.lo[tail])))
+        self.bhi = np.concatenate((self.bhi, int_array(bdd.hi[tail])))
         self.memo = np.concatenate((self.memo, np.full(len(bdd.var) - old, -1, dtype=np.int64)))
 
     def solve(self, root: int, flip: Sequence[bool] | None) -> int:
@@ -103,7 +104,7 @@ class FastZdd:
         fl = np.zeros(self.nvars + 1, dtype=np.bool_)
         if flip is not None:
             fl[: len(flip)] = np.asarray(flip, dtype=np.bool_)
-        minsol, _, _ = self.kernels
+        minsol = self.kernels[0]
         while True:
             r, status = minsol(
                 self.bvar,
@@ -130,10 +131,53 @@ class FastZdd:
                 raise _size_error(self.limit)
             self._grow()
 
+    def solve_limited(self, root: int, max_order: int, flip: Sequence[bool], weight: Sequence[int]) -> int:
+        """ZBDD of the minimal solutions of BDD node ``root`` with an order of at most
+        ``max_order``, level v adding ``weight[v]`` to a set's order and read as its
+        complement when ``flip[v]``: the order-limited loop of
+        :func:`fmea.faulttree.bdd.minimal_solutions`, same nodes."""
+        import numpy as np
+
+        from fmea.faulttree.bdd import _size_error
+
+        if root < 2:
+            return root
+        self._sync_bdd()
+        fl = np.zeros(self.nvars + 1, dtype=np.bool_)
+        fl[: len(flip)] = np.asarray(flip, dtype=np.bool_)
+        w = np.asarray(weight, dtype=np.int64)
+        size = 1 << MIN_CAPACITY_LOG2
+        ma = np.full(size, -1, dtype=np.int64)  # the (node, order) memo of this call
+        mb = np.zeros(size, dtype=np.int64)
+        mr = np.zeros(size, dtype=np.int64)
+        mcnt = np.zeros(2, dtype=np.int64)  # its entries in mcnt[1], as memo_put counts
+        stk = np.zeros((self.nvars + 2, 4), dtype=np.int64)  # frames: stage, node, order, low
+        solve = self.kernels[3]
+        while True:
+            r, status = solve(
+                self.bvar, self.blo, self.bhi, root, max_order, fl, w, ma, mb, mr, mcnt,
+                self.zvar, self.zlo, self.zhi, self.utab, self.wa, self.wb, self.wr, self.cnt,
+                self.limit, stk, self.wstk,
+            )  # fmt: skip
+            if status == OK:
+                return int(r)
+            if status == SIZE:
+                raise _size_error(self.limit)
+            if 2 * (int(mcnt[1]) + 1) > ma.size:
+                ma, mb, mr = self.kernels[2](ma, mb, mr, 2 * ma.size)
+            self._grow()
+
+    def min_order(self, root: int, weight: Sequence[int]) -> int:
+        """The smallest weighted order of a set of ZBDD ``root`` (as ``_min_order`` of
+        :mod:`fmea.faulttree.analysis`; 1 << 60 for the empty family)."""
+        import numpy as np
+
+        return int(self.kernels[4](root, self.zvar, self.zlo, self.zhi, np.asarray(weight, dtype=np.int64)))
+
     def _grow(self) -> None:
         import numpy as np
 
-        _, rehash_unique, rehash_memo = self.kernels
+        rehash_unique, rehash_memo = self.kernels[1:3]
         n, m = int(self.cnt[0]), int(self.cnt[1])
         if n + 1 >= self.zvar.size:
             size = 2 * self.zvar.size

@@ -137,7 +137,9 @@ def test_every_pair_of_functions_as_the_python_bdd(terms):
         got = [[(fast.AND(f, g), fast.OR(f, g), fast.XOR(f, g)) for g in fs] for f in fs]
         fast.export()
     ref = BDD(6)  # the same state, by the same steps
-    ref_fs = [ref.or_all([ref.and_all([ref.variable(v) for v in t]) for t in terms[: i + 1]]) for i in range(len(terms))]
+    ref_fs = [
+        ref.or_all([ref.and_all([ref.variable(v) for v in t]) for t in terms[: i + 1]]) for i in range(len(terms))
+    ]
     assert ref_fs == fs
     want = [[(ref.AND(f, g), ref.OR(f, g), ref.XOR(f, g)) for g in fs] for f in fs]
     assert got == want

@@ -29,6 +29,14 @@ def fast_kernel(min_capacity_log2: int = 1):
 
 def _same_families(ft: FaultTree) -> None:
     c = compile_tree(ft)
+    for k in (1, 2, 3):  # the order-limited kernel: the same families, order by order
+        slow_k = families_of(c, k)
+        with fast_kernel():
+            fast_k = families_of(c, k)
+        assert fast_k.roots == slow_k.roots
+        assert (fast_k.zdd.var, fast_k.zdd.lo, fast_k.zdd.hi) == (slow_k.zdd.var, slow_k.zdd.lo, slow_k.zdd.hi)
+        assert fast_k.min_order == slow_k.min_order
+        assert fast_k.sets() == {s for s in brute_force(ft)[1] if len(s) <= k}
     slow = families_of(c)
     with fast_kernel():
         fast = families_of(c)
