@@ -15,6 +15,10 @@ AND, OR, XOR = 0, 1, 2
 
 _jit = numba.njit(cache=True, nogil=True)
 
+# The two hashes are _zdd_kernels' own, repeated here: numba's disk cache of a function
+# checks its own file only, so a kernel that called into another module would keep running
+# a stale copy of the callee after that module changed.
+
 
 @_jit
 def h3(v, lo, hi, mask):
@@ -236,20 +240,33 @@ def rehash_unique(nodes, n, size):
 
 
 @_jit
-def probability(nodes, root, p):
+def probability(nodes, root, p, value, done, epoch, stk):
     """P(f = 1) of node ``root`` for independent levels with P(x_v = 1) = p[v], by the
-    Shannon expansion over the nodes below it in ascending id (children first), with
-    ``BDD.probability``'s expression, so the same result to the last bit."""
-    reach = np.zeros(root + 1, dtype=np.bool_)
-    reach[root] = True
-    for n in range(root, 1, -1):
-        if reach[n]:
-            reach[nodes[n, 1]] = True
-            reach[nodes[n, 2]] = True
-    value = np.zeros(root + 1)
+    Shannon expansion over the nodes below it, children first, with ``BDD.probability``'s
+    expression per node, so the same result to the last bit. Only the nodes below ``root``
+    are visited (a depth-first walk on ``stk``, one frame per level): ``done[n] == epoch``
+    marks the nodes of this call whose ``value`` is known, so the work arrays serve every
+    call without being cleared."""
+    if root < 2:
+        return float(root)
+    value[0] = 0.0
     value[1] = 1.0
-    for n in range(2, root + 1):
-        if reach[n]:
-            pv = p[nodes[n, 0]]
-            value[n] = pv * value[nodes[n, 2]] + (1.0 - pv) * value[nodes[n, 1]]
+    stk[0] = root
+    top = 1
+    while top > 0:
+        n = stk[top - 1]
+        a = nodes[n, 1]
+        b = nodes[n, 2]
+        if a >= 2 and done[a] != epoch:
+            stk[top] = a
+            top += 1
+            continue
+        if b >= 2 and done[b] != epoch:
+            stk[top] = b
+            top += 1
+            continue
+        pv = p[nodes[n, 0]]
+        value[n] = pv * value[b] + (1.0 - pv) * value[a]
+        done[n] = epoch
+        top -= 1
     return value[root]

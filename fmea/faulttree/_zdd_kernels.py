@@ -245,13 +245,35 @@ def rehash_memo(wa, wb, wr, size):
 
 @_jit
 def minsol_limited(
-    bvar, blo, bhi, root, k0, flip, weight, ma, mb, mr, mcnt, zvar, zlo, zhi, utab, wa, wb, wr, cnt, limit, stk, wstk
+    bvar,
+    blo,
+    bhi,
+    root,
+    k0,
+    flip,
+    weight,
+    zm,
+    ma,
+    mb,
+    mr,
+    mcnt,
+    zvar,
+    zlo,
+    zhi,
+    utab,
+    wa,
+    wb,
+    wr,
+    cnt,
+    limit,
+    stk,
+    wstk,
 ):
     """MinSol(root) with at most ``k0`` elements per set, as the order-limited loop of
     ``minimal_solutions``: memo on (node, k) in ``ma``/``mb``/``mr`` (its count in
     ``mcnt[1]``), ``weight[v]`` what level v adds to a set's order, ``flip[v]`` level v read
-    as its complement; returns (result, status)."""
-    zm = np.full(bvar.size, -1, dtype=np.int8)  # f with every variable false, per node
+    as its complement, ``zm[n]`` f with every variable false at node n (-1: not known);
+    returns (result, status)."""
     top = 0
     n = root
     k = k0
@@ -325,22 +347,30 @@ def _quick(n, k, bvar, blo, bhi, flip, zm, ma, mb, mr):
 
 
 @_jit
-def min_order(root, zvar, zlo, zhi, weight):
-    """The smallest weighted order of a set of ZBDD ``root`` (1 << 60 for the empty family)."""
+def min_order(root, zvar, zlo, zhi, weight, value, done, epoch, stk):
+    """The smallest weighted order of a set of ZBDD ``root`` (1 << 60 for the empty
+    family), visiting only the nodes below ``root`` (``done[n] == epoch``: ``value[n]``
+    known in this call)."""
     big = 1 << 60
     if root < 2:
         return 0 if root == 1 else big
-    reach = np.zeros(root + 1, dtype=np.bool_)
-    reach[root] = True
-    for n in range(root, 1, -1):
-        if reach[n]:
-            reach[zlo[n]] = True
-            reach[zhi[n]] = True
-    m = np.full(root + 1, big, dtype=np.int64)
-    m[1] = 0
-    for n in range(2, root + 1):
-        if reach[n]:
-            a = m[zlo[n]]
-            b = weight[zvar[n]] + m[zhi[n]]
-            m[n] = a if a < b else b
-    return m[root]
+    stk[0] = root
+    top = 1
+    while top > 0:
+        n = stk[top - 1]
+        a = zlo[n]
+        b = zhi[n]
+        if a >= 2 and done[a] != epoch:
+            stk[top] = a
+            top += 1
+            continue
+        if b >= 2 and done[b] != epoch:
+            stk[top] = b
+            top += 1
+            continue
+        x = value[a] if a >= 2 else (0 if a == 1 else big)
+        y = weight[zvar[n]] + (value[b] if b >= 2 else (0 if b == 1 else big))
+        value[n] = x if x < y else y
+        done[n] = epoch
+        top -= 1
+    return value[root]

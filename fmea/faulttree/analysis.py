@@ -545,7 +545,12 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     any_flip = False
     fast = None
     if len(bdd) >= zdd_fast.FAST_MIN_NODES:
+        import numpy as np
+
         fast = zdd_fast.FastZdd(bdd, c.nlevels, z.max_nodes)
+        # the kernels read these as they are: a list would be converted for every module
+        flip = np.zeros(c.nlevels, dtype=np.bool_)  # type: ignore[assignment]
+        weight = np.ones(c.nlevels, dtype=np.int64)  # type: ignore[assignment]
     for mod, root in zip(c.plan.modules, c.roots):
         f = root
         if mod.level is not None and bdd.eval_at_zero(root, zero):
@@ -570,6 +575,7 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
     if fast is not None:
         fast.export(z)
     if fast is not None and k is None:
+        weight = list(weight)  # read per ZBDD node below: a list's items are faster than an array's
         for mod, r in zip(c.plan.modules, roots):
             mo = _min_order(z, r, weight)
             min_order.append(mo)

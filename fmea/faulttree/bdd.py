@@ -168,9 +168,20 @@ class Combinators:
     NOT: Callable[[int], int]
     memo_size: Callable[[], int]
     clear_caches: Callable[[], None]
-    AND: Callable[[int, int], int]
-    OR: Callable[[int, int], int]
-    XOR: Callable[[int, int], int]
+    #: f AND g (op 0), f OR g (op 1), f XOR g (op 2)
+    _apply: Callable[[int, int, int], int]
+
+    def AND(self, f: int, g: int) -> int:
+        """f AND g."""
+        return self._apply(0, f, g)
+
+    def OR(self, f: int, g: int) -> int:
+        """f OR g."""
+        return self._apply(1, f, g)
+
+    def XOR(self, f: int, g: int) -> int:
+        """f XOR g."""
+        return self._apply(2, f, g)
 
     def _literal_chain(self, fs: list[int], conj: bool) -> list[int]:
         """Replace the plain variables among ``fs`` by one chain node built directly (an
@@ -199,7 +210,7 @@ class Combinators:
         return self._fold(list(fs), self.XOR, 0)
 
     @staticmethod
-    def _fold(fs: list[int], op, unit: int) -> int:
+    def _fold(fs: list[int], op: Callable[[int, int], int], unit: int) -> int:
         if not fs:
             return unit
         while len(fs) > 1:
@@ -249,8 +260,8 @@ class BDD(Combinators):
         #: nodes appended by the compiled manager, not yet in the unique tables (see
         #: :meth:`adopt`): (first id, their levels, their keys)
         self._unindexed: tuple[int, Any, Any] | None = None
-        #: the node rows (level, low, high) of the compiled manager whose nodes were adopted:
-        #: their probability is evaluated by its kernel
+        #: the compiled probability pass over the node rows of the manager whose nodes were
+        #: adopted (:class:`fmea.faulttree.bdd_fast.ProbabilityPass`)
         self._rows: Any = None
 
     def __len__(self) -> int:
@@ -268,8 +279,10 @@ class BDD(Combinators):
         unique-table semantics (``rows``: an int64 array of every node's level and children,
         this manager's nodes first). Their unique-table entries are made when an operation
         first needs them: most diagrams are only evaluated once built."""
+        from fmea.faulttree.bdd_fast import ProbabilityPass
+
         var, lo, hi = rows[:, 0], rows[:, 1], rows[:, 2]
-        self._rows = rows
+        self._rows = ProbabilityPass(rows, self.nvars)
         start = len(self.var)
         self.var.extend(var[start:].tolist())
         self.lo.extend(lo[start:].tolist())
@@ -444,18 +457,6 @@ class BDD(Combinators):
                         break
                     rl, rh = x, r  # r is the parent's high result: build the parent
 
-    def AND(self, f: int, g: int) -> int:
-        """f AND g."""
-        return self._apply(0, f, g)
-
-    def OR(self, f: int, g: int) -> int:
-        """f OR g."""
-        return self._apply(1, f, g)
-
-    def XOR(self, f: int, g: int) -> int:
-        """f XOR g."""
-        return self._apply(2, f, g)
-
     def NOT(self, f: int) -> int:
         """NOT f (memoised both ways)."""
         if f < 2:
@@ -521,10 +522,14 @@ class BDD(Combinators):
         is then evaluated on the arrays, element by element."""
         if root < 2:
             return float(root)
-        if self._rows is not None and self._rows.shape[0] > root and all(type(x) is float for x in p):
-            from fmea.faulttree import bdd_fast
-
-            return bdd_fast.probability(self._rows, root, p)
+        if self._rows is not None and root not in self._reach and self._rows.rows.shape[0] > root:
+            # the compiled pass for a large diagram only: a small one (most modules) costs
+            # less in Python than converting ``p`` for the kernel
+            small = reachable_nodes(self.lo, self.hi, [root], NUMPY_NODES)
+            if small is not None:
+                self._reach[root] = small
+            elif all(type(x) is float for x in p):
+                return self._rows(root, p)
         nodes = self.reachable(root)
         if len(nodes) >= NUMPY_NODES and all(type(x) is float for x in p):
             return self._probability_by_level(nodes, p)

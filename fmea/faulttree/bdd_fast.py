@@ -147,18 +147,6 @@ class FastBdd(Combinators):
             if done is not None:
                 return done
 
-    def AND(self, f: int, g: int) -> int:
-        """f AND g."""
-        return self._apply(0, f, g)
-
-    def OR(self, f: int, g: int) -> int:
-        """f OR g."""
-        return self._apply(1, f, g)
-
-    def XOR(self, f: int, g: int) -> int:
-        """f XOR g."""
-        return self._apply(2, f, g)
-
     def NOT(self, f: int) -> int:
         """NOT f."""
         negate = self.kernels[1]
@@ -189,10 +177,28 @@ class FastBdd(Combinators):
         return bdd
 
 
-def probability(nodes: Any, root: int, p: Sequence[float]) -> float:
-    """P(f = 1) of node ``root`` of the node rows ``nodes`` (level, low, high), for
-    independent levels with P(x_v = 1) = p[v]: ``BDD.probability`` compiled, for a diagram
-    that went through :class:`FastBdd` (its kernels are loaded by then)."""
-    import numpy as np
+class ProbabilityPass:
+    """The compiled probability of the nodes of one set of node rows (level, low, high),
+    for a diagram that went through :class:`FastBdd` (its kernels are loaded by then): the
+    work arrays are made once and serve every call, and a call visits only the nodes below
+    its root, so the modules of a tree cost what their diagrams hold, not the whole
+    diagram each."""
 
-    return float(_load()[5](nodes, root, np.asarray(p, dtype=np.float64)))
+    def __init__(self, rows: Any, nvars: int) -> None:
+        import numpy as np
+
+        self.rows = rows
+        self.value = np.zeros(rows.shape[0])
+        self.done = np.zeros(rows.shape[0], dtype=np.int64)
+        self.epoch = 0
+        self.stk = np.zeros(nvars + 2, dtype=np.int64)
+
+    def __call__(self, root: int, p: Sequence[float]) -> float:
+        """P(f = 1) of node ``root`` for independent levels with P(x_v = 1) = p[v]."""
+        import numpy as np
+
+        self.epoch += 1
+        kernel = _load()[5]
+        return float(
+            kernel(self.rows, root, np.asarray(p, dtype=np.float64), self.value, self.done, self.epoch, self.stk)
+        )

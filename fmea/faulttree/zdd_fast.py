@@ -70,6 +70,14 @@ class FastZdd:
         # every frame of either walk goes one level down: nvars + 2 frames suffice
         self.stk = np.zeros((nvars + 2, 2), dtype=np.int64)
         self.wstk = np.zeros((nvars + 2, 7), dtype=np.int64)
+        # the order-limited solve's tables (made at its first call) and at-zero values, and
+        # the minimal-order walk's work arrays (reused by every call: a call visits only the
+        # nodes below its root)
+        self.limited: list | None = None
+        self.zero = np.zeros(0, dtype=np.int8)
+        self.order_work = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        self.epoch = 0
+        self.ostk = np.zeros(nvars + 2, dtype=np.int64)
 
     def _sync_bdd(self) -> None:
         """Read the BDD nodes made since the last call (NOT adds some): the first time the
@@ -143,19 +151,24 @@ class FastZdd:
         if root < 2:
             return root
         self._sync_bdd()
-        fl = np.zeros(self.nvars + 1, dtype=np.bool_)
-        fl[: len(flip)] = np.asarray(flip, dtype=np.bool_)
+        fl = np.asarray(flip, dtype=np.bool_)  # no copy for the arrays families_of keeps
         w = np.asarray(weight, dtype=np.int64)
-        size = 1 << MIN_CAPACITY_LOG2
-        ma = np.full(size, -1, dtype=np.int64)  # the (node, order) memo of this call
-        mb = np.zeros(size, dtype=np.int64)
-        mr = np.zeros(size, dtype=np.int64)
-        mcnt = np.zeros(2, dtype=np.int64)  # its entries in mcnt[1], as memo_put counts
-        stk = np.zeros((self.nvars + 2, 4), dtype=np.int64)  # frames: stage, node, order, low
+        if self.limited is None:  # one (node, order) memo for every call: modules share no node
+            size = 1 << MIN_CAPACITY_LOG2
+            self.limited = [
+                np.full(size, -1, dtype=np.int64),
+                np.zeros(size, dtype=np.int64),
+                np.zeros(size, dtype=np.int64),
+                np.zeros(2, dtype=np.int64),  # its entries in [1], as memo_put counts
+                np.zeros((self.nvars + 2, 4), dtype=np.int64),  # frames: stage, node, order, low
+            ]
+        ma, mb, mr, mcnt, stk = self.limited
+        if self.zero.size < self.bvar.size:  # each BDD node's value with every variable false
+            self.zero = np.concatenate((self.zero, np.full(self.bvar.size - self.zero.size, -1, dtype=np.int8)))
         solve = self.kernels[3]
         while True:
             r, status = solve(
-                self.bvar, self.blo, self.bhi, root, max_order, fl, w, ma, mb, mr, mcnt,
+                self.bvar, self.blo, self.bhi, root, max_order, fl, w, self.zero, ma, mb, mr, mcnt,
                 self.zvar, self.zlo, self.zhi, self.utab, self.wa, self.wb, self.wr, self.cnt,
                 self.limit, stk, self.wstk,
             )  # fmt: skip
@@ -164,7 +177,7 @@ class FastZdd:
             if status == SIZE:
                 raise _size_error(self.limit)
             if 2 * (int(mcnt[1]) + 1) > ma.size:
-                ma, mb, mr = self.kernels[2](ma, mb, mr, 2 * ma.size)
+                self.limited[:3] = ma, mb, mr = self.kernels[2](ma, mb, mr, 2 * ma.size)
             self._grow()
 
     def min_order(self, root: int, weight: Sequence[int]) -> int:
@@ -172,7 +185,12 @@ class FastZdd:
         :mod:`fmea.faulttree.analysis`; 1 << 60 for the empty family)."""
         import numpy as np
 
-        return int(self.kernels[4](root, self.zvar, self.zlo, self.zhi, np.asarray(weight, dtype=np.int64)))
+        if self.order_work[0].size < self.zvar.size:
+            self.order_work = (np.zeros(self.zvar.size, dtype=np.int64), np.zeros(self.zvar.size, dtype=np.int64))
+        self.epoch += 1
+        value, done = self.order_work
+        w = np.asarray(weight, dtype=np.int64)  # no copy for the array families_of keeps
+        return int(self.kernels[4](root, self.zvar, self.zlo, self.zhi, w, value, done, self.epoch, self.ostk))
 
     def _grow(self) -> None:
         import numpy as np

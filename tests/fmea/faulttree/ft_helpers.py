@@ -100,3 +100,16 @@ def random_trees(draw, coherent: bool = False, ccf: bool = True, max_events: int
         q = draw(st.floats(0.0, 0.3))
         ft.add_ccf_group("G", members, model, factors, probability=q, rate_per_h=draw(st.floats(0, 1e-3)))
     return ft
+
+
+def vote_pairs(name: str = "votes") -> FaultTree:
+    """3-of-7 votes over overlapping pairs of 14 events: a tree whose diagrams have hundreds
+    of nodes, for the compiled kernels' tables to grow many times; the caller adds the
+    non-coherent gates over the vote ``v``."""
+    ft = FaultTree(name)
+    for i in range(14):
+        ft.add_basic_event(f"e{i}", 0.05 + 0.01 * i)
+    for j in range(7):
+        ft.add_gate(f"p{j}", "or", [f"e{2 * j}", f"e{(2 * j + 3) % 14}"])
+    ft.add_gate("v", "atleast", [f"p{j}" for j in range(7)], k=3)
+    return ft

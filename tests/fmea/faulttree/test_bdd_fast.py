@@ -9,7 +9,7 @@ import math
 from contextlib import contextmanager
 
 import pytest
-from ft_helpers import brute_force, random_trees
+from ft_helpers import brute_force, random_trees, vote_pairs
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_modules import modular_trees
@@ -66,12 +66,7 @@ def test_compiled_apply_equals_python_on_modular_trees(ft, at):
 
 
 def _votes() -> FaultTree:
-    ft = FaultTree("votes")
-    for i in range(14):
-        ft.add_basic_event(f"e{i}", 0.05 + 0.01 * i)
-    for j in range(7):
-        ft.add_gate(f"p{j}", "or", [f"e{2 * j}", f"e{(2 * j + 3) % 14}"])
-    ft.add_gate("v", "atleast", [f"p{j}" for j in range(7)], k=3)
+    ft = vote_pairs()
     ft.add_gate("x", "xor", ["v", "e7", "e12"])
     ft.add_gate("n", "not", ["x"])
     ft.add_gate("top", "and", ["n", "e5"])
@@ -144,3 +139,31 @@ def test_every_pair_of_functions_as_the_python_bdd(terms):
     want = [[(ref.AND(f, g), ref.OR(f, g), ref.XOR(f, g)) for g in fs] for f in fs]
     assert got == want
     assert (py.var, py.lo, py.hi) == (ref.var, ref.lo, ref.hi)
+
+
+def test_compiled_probability_visits_only_the_nodes_below_its_root():
+    """A module's compiled probability costs its own diagram, not the whole manager's (a tree
+    of 100 000 modules evaluated every node for every module): the pass marks exactly the
+    nodes below the root, and gives the Python expansion's value for each module."""
+    ft = vote_pairs()
+    for j in range(5):  # independent modules beside the vote
+        ft.add_basic_event(f"m{j}a", 0.1)
+        ft.add_basic_event(f"m{j}b", 0.2)
+        ft.add_gate(f"m{j}", "and", [f"m{j}a", f"m{j}b"])
+    ft.add_gate("top", "or", ["v", *[f"m{j}" for j in range(5)]])
+    ft.top = "top"
+    slow = python_only(ft)
+    with handing_over(0):
+        fast = compile_tree(ft)
+    assert fast.module_count >= 6
+    q = [0.5] * fast.nlevels  # each event's probability at its level, 0.5 for a module's
+    for level, p in zip(fast.event_levels, fast.p):
+        q[level] = p
+    run = fast.bdd._rows
+    for root in fast.roots:
+        if root < 2:
+            continue
+        value = run(root, q)
+        assert int((run.done == run.epoch).sum()) == len(slow.bdd.reachable(root))
+        assert value == slow.bdd.probability(root, q)
+    assert fast.probability() == slow.probability()

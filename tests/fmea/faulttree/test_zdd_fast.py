@@ -7,7 +7,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 
 import pytest
-from ft_helpers import brute_force, random_trees
+from ft_helpers import brute_force, random_trees, vote_pairs
 from hypothesis import HealthCheck, given, settings
 from test_modules import modular_trees
 
@@ -66,12 +66,7 @@ def test_kernel_equals_python_on_random_dags(ft):
 def test_kernel_on_a_larger_non_coherent_tree():
     """3-of-7 votes over pairs, an XOR and a NOT: thousands of ZBDD nodes, so the tables
     (starting at 2 entries) double many times while the kernel resumes."""
-    ft = FaultTree("votes")
-    for i in range(14):
-        ft.add_basic_event(f"e{i}", 0.05 + 0.01 * i)
-    for j in range(7):
-        ft.add_gate(f"p{j}", "or", [f"e{2 * j}", f"e{(2 * j + 3) % 14}"])
-    ft.add_gate("v", "atleast", [f"p{j}" for j in range(7)], k=3)
+    ft = vote_pairs()
     ft.add_gate("x", "xor", ["e0", "e7"])
     ft.add_gate("n", "not", ["e5"])
     ft.add_gate("top", "or", ["v", "x", "n"])
