@@ -274,15 +274,15 @@ class BDD(Combinators):
             self._arrays = (n, int_array(self.var), int_array(self.lo), int_array(self.hi))
         return self._arrays[1:]
 
-    def adopt(self, rows: Any) -> None:
+    def adopt(self, rows: Any, probability: Any = None) -> None:
         """Take the nodes ``len(self)`` to ``len(rows) - 1`` made elsewhere with the same
         unique-table semantics (``rows``: an int64 array of every node's level and children,
         this manager's nodes first). Their unique-table entries are made when an operation
-        first needs them: most diagrams are only evaluated once built."""
-        from fmea.faulttree.bdd_fast import ProbabilityPass
-
+        first needs them: most diagrams are only evaluated once built. ``probability``, when
+        given, evaluates the probability of a large diagram among them (see
+        :class:`fmea.faulttree.bdd_fast.ProbabilityPass`)."""
         var, lo, hi = rows[:, 0], rows[:, 1], rows[:, 2]
-        self._rows = ProbabilityPass(rows, self.nvars)
+        self._rows = probability
         start = len(self.var)
         self.var.extend(var[start:].tolist())
         self.lo.extend(lo[start:].tolist())

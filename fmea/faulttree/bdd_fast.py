@@ -170,7 +170,7 @@ class FastBdd(Combinators):
 
         bdd = self.bdd
         n = len(self)
-        bdd.adopt(self.nodes[:n])
+        bdd.adopt(self.nodes[:n], ProbabilityPass(self.nodes[:n], self.nvars))
         known = np.flatnonzero(self.neg[:n])
         bdd._not.update(zip(known.tolist(), self.neg[known].tolist()))
         bdd.hand_over_at(bdd.max_nodes)
