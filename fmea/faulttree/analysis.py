@@ -559,28 +559,28 @@ def families_of(c: Compiled, max_order: int | None = None) -> CutSetFamilies:
             flip[mod.level] = True
             zero[mod.level] = 1
             any_flip = True
-        if fast is not None and k is None:
-            roots.append(fast.solve(f, flip if any_flip else None))
-            continue
-        if fast is not None and k is not None:
-            r = fast.solve_limited(f, k, flip, weight)
-            mo = fast.min_order(r, weight)
-        else:
+        if fast is None:
             r = minimal_solutions(bdd, z, f, k, flip, weight if k is not None else None, any_flip)
             mo = _min_order(z, r, weight)
+        elif k is None:  # the minimal orders after the export, below
+            roots.append(fast.solve(f, flip if any_flip else None))
+            continue
+        else:
+            r = fast.solve_limited(f, k, flip, weight)
+            mo = fast.min_order(r, weight)
         roots.append(r)
         min_order.append(mo)
         if mod.level is not None:
             weight[mod.level] = mo if k is None or mo <= k else k + 1
     if fast is not None:
         fast.export(z)
-    if fast is not None and k is None:
-        weight = list(weight)  # read per ZBDD node below: a list's items are faster than an array's
-        for mod, r in zip(c.plan.modules, roots):
-            mo = _min_order(z, r, weight)
-            min_order.append(mo)
-            if mod.level is not None:
-                weight[mod.level] = mo
+        if k is None:
+            weight = list(weight)  # read per ZBDD node below: a list's items are faster than an array's
+            for mod, r in zip(c.plan.modules, roots):
+                mo = _min_order(z, r, weight)
+                min_order.append(mo)
+                if mod.level is not None:
+                    weight[mod.level] = mo
     return CutSetFamilies(c, z, roots, max_order, min_order)
 
 

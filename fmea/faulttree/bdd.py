@@ -262,7 +262,7 @@ class BDD(Combinators):
         self._unindexed: tuple[int, Any, Any] | None = None
         #: the compiled probability pass over the node rows of the manager whose nodes were
         #: adopted (:class:`fmea.faulttree.bdd_fast.ProbabilityPass`)
-        self._rows: Any = None
+        self._compiled_probability: Any = None
 
     def __len__(self) -> int:
         return len(self.var)
@@ -282,7 +282,7 @@ class BDD(Combinators):
         given, evaluates the probability of a large diagram among them (see
         :class:`fmea.faulttree.bdd_fast.ProbabilityPass`)."""
         var, lo, hi = rows[:, 0], rows[:, 1], rows[:, 2]
-        self._rows = probability
+        self._compiled_probability = probability
         start = len(self.var)
         self.var.extend(var[start:].tolist())
         self.lo.extend(lo[start:].tolist())
@@ -522,14 +522,15 @@ class BDD(Combinators):
         is then evaluated on the arrays, element by element."""
         if root < 2:
             return float(root)
-        if self._rows is not None and root not in self._reach and self._rows.rows.shape[0] > root:
+        compiled = self._compiled_probability
+        if compiled is not None and root not in self._reach and compiled.covers(root):
             # the compiled pass for a large diagram only: a small one (most modules) costs
             # less in Python than converting ``p`` for the kernel
             small = reachable_nodes(self.lo, self.hi, [root], NUMPY_NODES)
             if small is not None:
                 self._reach[root] = small
             elif all(type(x) is float for x in p):
-                return self._rows(root, p)
+                return compiled(root, p)
         nodes = self.reachable(root)
         if len(nodes) >= NUMPY_NODES and all(type(x) is float for x in p):
             return self._probability_by_level(nodes, p)

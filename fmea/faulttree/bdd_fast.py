@@ -193,6 +193,10 @@ class ProbabilityPass:
         self.epoch = 0
         self.stk = np.zeros(nvars + 2, dtype=np.int64)
 
+    def covers(self, root: int) -> bool:
+        """Whether node ``root`` is among the rows (a node the BDD made later is not)."""
+        return root < self.rows.shape[0]
+
     def __call__(self, root: int, p: Sequence[float]) -> float:
         """P(f = 1) of node ``root`` for independent levels with P(x_v = 1) = p[v]."""
         import numpy as np

@@ -159,7 +159,7 @@ def test_compiled_probability_visits_only_the_nodes_below_its_root():
     q = [0.5] * fast.nlevels  # each event's probability at its level, 0.5 for a module's
     for level, p in zip(fast.event_levels, fast.p):
         q[level] = p
-    run = fast.bdd._rows
+    run = fast.bdd._compiled_probability
     for root in fast.roots:
         if root < 2:
             continue
