@@ -71,6 +71,7 @@ from fmea.faulttree import bdd_fast
 from fmea.faulttree.bdd import BDD, MAX_MEMO, ZDD, BddSizeError, Combinators, HandOver, minimal_solutions
 from fmea.faulttree.model import FaultTree
 from fmea.faulttree.modules import AND, ATLEAST, NOT, OR, XOR, ModulePlan, build_circuit, height_order, plan_modules
+from fmea.faulttree.sibling_events import sibling_fixing
 
 
 @dataclass(frozen=True)
@@ -267,8 +268,14 @@ def _build_module(bdd: Combinators, plan: ModulePlan, j: int) -> tuple[int, Comb
     value: dict[int, int] = {}
     for x in mod.vars:
         value[x], bdd = _handing_over(bdd, _variable, level_of[x])
-    for n in mod.gates:
-        fs = [value[x] for x in kids[n]]
+    plan_of = sibling_fixing(c, mod.gates)
+    fixed, constant = plan_of.fixed, plan_of.constant
+    for n in plan_of.build:
+        if n in constant:
+            value[n] = constant[n]
+            continue
+        given = fixed.get(n)
+        fs = [value[x] for x in kids[n]] if given is None else [given.get(x, value[x]) for x in kids[n]]
         value[n], bdd = _handing_over(bdd, _gate, op[n], c.k[n], fs)
         if bdd.memo_size() > MAX_MEMO:
             bdd.clear_caches()

@@ -74,12 +74,12 @@ def _votes() -> FaultTree:
     return ft
 
 
-@pytest.mark.parametrize("at", [0, 40, 120])
+@pytest.mark.parametrize("at", [0, 40, 80])
 def test_hand_over_mid_operation_on_a_larger_non_coherent_tree(at):
-    """3-of-7 votes over pairs under an XOR, negated: about 200 nodes, so the hand-over
+    """3-of-7 votes over pairs under an XOR, negated: about 100 nodes, so the hand-over
     falls inside a vote or the XOR, and the tables (starting at 2 rows) double many times."""
     slow = python_only(_votes())
-    assert len(slow.bdd) > at + 50  # the hand-over falls well before the end
+    assert len(slow.bdd) > at + 25  # the hand-over falls well before the end
     _same_diagram(_votes(), at)
 
 
