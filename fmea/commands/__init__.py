@@ -108,9 +108,42 @@ def plugin_commands(entry_points: Iterable[Any] | None = None) -> list[tuple[str
     return out
 
 
+def terminal_columns() -> int:
+    """The width of the terminal in characters, found as :func:`shutil.get_terminal_size`
+    finds it (the ``COLUMNS`` variable, else the terminal of standard output, else 80)."""
+    import os
+
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns if columns > 0 else 80
+
+
+class _HelpFormatter(argparse.HelpFormatter):
+    """argparse's help layout, with the terminal's width from :func:`terminal_columns`:
+    argparse makes a formatter for every option it registers, and its own way to find the
+    width imports :mod:`shutil` (with its compression modules, a few milliseconds of every
+    command's start)."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24, width: int | None = None):
+        super().__init__(prog, indent_increment, max_help_position, terminal_columns() - 2 if width is None else width)
+
+
 class _Parser(argparse.ArgumentParser):
     """The top-level parser: an unknown command is a one-line error naming the nearest command
-    (argparse would print its usage and every command); :func:`main` exits with status 2."""
+    (argparse would print its usage and every command); :func:`main` exits with status 2.
+    Every command's parser is one too (argparse makes a sub-parser of its parent's class), so
+    each formats its help with :class:`_HelpFormatter`."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def _check_value(self, action: argparse.Action, value: Any) -> None:
         if (

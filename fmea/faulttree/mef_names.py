@@ -21,7 +21,6 @@ attribute written by another tool is never taken for one.
 from __future__ import annotations
 
 import functools
-import hashlib
 import re
 import unicodedata
 from collections.abc import Callable, Iterable
@@ -203,6 +202,8 @@ def mef_file_name(tree_id: str, suffix: str = ".xml") -> str:
     if stem.lower() in _WINDOWS_RESERVED:
         stem += "_"
     if len(stem) > MAX_FILE_STEM:
+        import hashlib
+
         digest = hashlib.sha256(tree_id.encode("utf-8")).hexdigest()[:8]
         stem = f"{stem[: MAX_FILE_STEM - 9].rstrip('-')}-{digest}"
     return stem + suffix
@@ -221,6 +222,8 @@ def mef_file_names(tree_ids: Iterable[str], suffix: str = ".xml") -> dict[str, s
     for i in ids:
         name = plain[i]
         if count[name.lower()] > 1:
+            import hashlib
+
             digest = hashlib.sha256(i.encode("utf-8")).hexdigest()[:8]
             name = f"{name[: -len(suffix)] if suffix else name}-{digest}{suffix}"
         out[i] = name

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 
@@ -89,3 +90,32 @@ def test_fta_imports_neither_the_campaign_nor_severity_nor_networkx(tmp_path) ->
     loaded = _imported("fta", str(model), "--cut-sets", "--importance")
     assert "fmea.faulttree.cli_fta" in loaded
     assert not {m for m in loaded for h in HEAVY if m == h or m.startswith(h + ".")}
+    # nor what only some of its outputs need: shutil (argparse's terminal width), hashlib
+    # (the digest of a long MEF file name)
+    assert not loaded & {"shutil", "hashlib"}
+
+
+@pytest.mark.parametrize(
+    ("columns", "expected"),
+    [("57", 57), ("0", 80), ("wide", 80), (None, 80)],  # not a terminal under pytest: 80
+)
+def test_help_width_is_the_terminal_width_or_80(monkeypatch, columns, expected) -> None:
+    from fmea.commands import terminal_columns
+
+    if columns is None:
+        monkeypatch.delenv("COLUMNS", raising=False)
+    else:
+        monkeypatch.setenv("COLUMNS", columns)
+    monkeypatch.setattr(sys, "__stdout__", None)  # no terminal to ask
+    assert terminal_columns() == expected
+
+
+def test_help_lines_fit_the_columns_asked_for() -> None:
+    """``COLUMNS=50 fmea fta --help``: argparse wraps at COLUMNS - 2."""
+    env = {**os.environ, "COLUMNS": "50"}
+    done = subprocess.run(
+        [sys.executable, "-m", "fmea.cli", "fta", "--help"], capture_output=True, text=True, env=env, check=True
+    )
+    lines = done.stdout.splitlines()
+    assert len(lines) > 10
+    assert max(len(line) for line in lines) <= 48
