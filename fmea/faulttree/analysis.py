@@ -63,7 +63,6 @@ import gc
 import math
 from collections.abc import Callable, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from typing import Any
 
 from fmea.errors import FaultTreeError
@@ -71,11 +70,11 @@ from fmea.faulttree import bdd_fast
 from fmea.faulttree.bdd import BDD, MAX_MEMO, ZDD, BddSizeError, Combinators, HandOver, minimal_solutions
 from fmea.faulttree.model import FaultTree
 from fmea.faulttree.modules import AND, ATLEAST, NOT, OR, XOR, ModulePlan, build_circuit, height_order, plan_modules
+from fmea.faulttree.records import FrozenRecord, Record
 from fmea.faulttree.sibling_events import sibling_fixing
 
 
-@dataclass(frozen=True)
-class Importance:
+class Importance(FrozenRecord):
     """Importance measures of one basic event (exact, from the BDD).
 
     * ``birnbaum`` = P(top | x failed) - P(top | x working) (= ∂P(top)/∂p_x);
@@ -87,6 +86,20 @@ class Importance:
     When P(top) = 0: fussell_vesely = 0, rrw = 1 and raw = inf if P(top | x failed) > 0 else 1.
     """
 
+    _fields = ("birnbaum", "fussell_vesely", "raw", "rrw", "p_top_if_failed", "p_top_if_working")
+
+    def __init__(
+        self,
+        birnbaum: float,
+        fussell_vesely: float,
+        raw: float,
+        rrw: float,
+        p_top_if_failed: float,
+        p_top_if_working: float,
+    ) -> None:
+        for name, value in zip(self._fields, (birnbaum, fussell_vesely, raw, rrw, p_top_if_failed, p_top_if_working)):
+            object.__setattr__(self, name, value)
+
     birnbaum: float
     fussell_vesely: float
     raw: float
@@ -95,8 +108,7 @@ class Importance:
     p_top_if_working: float
 
 
-@dataclass
-class Compiled:
+class Compiled(Record):
     """A tree compiled to one BDD per module.
 
     ``events[i]`` is a basic event of the (CCF-expanded) tree reachable from the top, at
@@ -104,16 +116,32 @@ class Compiled:
     None); events that constants make irrelevant come last and sit in no diagram.
     ``roots[j]`` is the BDD of ``plan.modules[j]`` (children first, the top last)."""
 
-    tree: FaultTree  # the CCF-expanded tree (the tree itself when it has no groups)
-    plan: ModulePlan
-    bdd: BDD
-    roots: list[int]
-    events: list[str]
-    event_levels: list[int]
-    p: list[float]
-    rates: list[float | None]
-    nlevels: int
-    _module_of_level: list[int] = field(default_factory=list, repr=False)
+    _fields = ("tree", "plan", "bdd", "roots", "events", "event_levels", "p", "rates", "nlevels", "_module_of_level")
+    _hidden = ("_module_of_level",)
+
+    def __init__(
+        self,
+        tree: FaultTree,
+        plan: ModulePlan,
+        bdd: BDD,
+        roots: list[int],
+        events: list[str],
+        event_levels: list[int],
+        p: list[float],
+        rates: list[float | None],
+        nlevels: int,
+        module_of_level: list[int] | None = None,
+    ) -> None:
+        self.tree = tree  # the CCF-expanded tree (the tree itself when it has no groups)
+        self.plan = plan
+        self.bdd = bdd
+        self.roots = roots
+        self.events = events
+        self.event_levels = event_levels
+        self.p = p
+        self.rates = rates
+        self.nlevels = nlevels
+        self._module_of_level: list[int] = [] if module_of_level is None else module_of_level
 
     @property
     def node_count(self) -> int:
@@ -385,16 +413,21 @@ def probability(ft: FaultTree) -> float:
 
 
 # ---------------------------------------------------------------------- cut sets
-@dataclass
-class CutSetFamilies:
+class CutSetFamilies(Record):
     """Each module's ZBDD of minimal solutions (for a flipped module, of its complement),
-    over the levels of the compiled tree, with order limit ``max_order``."""
+    over the levels of the compiled tree, with order limit ``max_order``; ``min_order`` is
+    the smallest real order of each module's family (``max_order + 1`` if it is empty)."""
 
-    compiled: Compiled
-    zdd: ZDD
-    roots: list[int]
-    max_order: int | None
-    min_order: list[int]  # smallest real order of each module's family (k + 1 if empty)
+    _fields = ("compiled", "zdd", "roots", "max_order", "min_order")
+
+    def __init__(
+        self, compiled: Compiled, zdd: ZDD, roots: list[int], max_order: int | None, min_order: list[int]
+    ) -> None:
+        self.compiled = compiled
+        self.zdd = zdd
+        self.roots = roots
+        self.max_order = max_order
+        self.min_order = min_order
 
     def count(self) -> int:
         """Number of minimal cut sets (of order <= max_order)."""

@@ -37,7 +37,6 @@ import copy
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -47,6 +46,7 @@ from fmea.faulttree.digraph import descendants
 from fmea.faulttree.mef_names import ORIGINAL_ID_ATTRIBUTE, original_id
 from fmea.faulttree.mef_xml import MAX_DEPTH, MAX_ELEMENTS, MAX_FILE_BYTES, parse_xml
 from fmea.faulttree.model import CCF_MODELS, GATE_TYPES, FaultTree, MefModel, find_cycle
+from fmea.faulttree.records import Record
 
 if TYPE_CHECKING:  # imported on first use (module __getattr__ below)
     from fmea.faulttree.mef_write import mef_text, write_mef
@@ -93,17 +93,34 @@ RESERVED_ATTRIBUTES = frozenset(
 )
 
 
-@dataclass
-class _Def:
-    kind: str  # gate, basic, house, parameter
-    name: str  # full MEF name
-    elem: Any
-    where: str
-    scope: tuple[str, ...]
-    label: str = ""
-    attrs: dict[str, Any] = field(default_factory=dict)
-    orig: str = ""  # the id the toolkit uses
-    tree: str | None = None  # the define-fault-tree it is in (MEF name)
+class _Def(Record):
+    """One definition read: its ``kind`` (gate, basic, house, parameter), full MEF ``name``,
+    element, location, scope, label, attributes, ``orig`` (the id the toolkit uses) and
+    ``tree`` (the MEF name of the define-fault-tree it is in)."""
+
+    _fields = ("kind", "name", "elem", "where", "scope", "label", "attrs", "orig", "tree")
+
+    def __init__(
+        self,
+        kind: str,
+        name: str,
+        elem: Any,
+        where: str,
+        scope: tuple[str, ...],
+        label: str = "",
+        attrs: dict[str, Any] | None = None,
+        orig: str = "",
+        tree: str | None = None,
+    ) -> None:
+        self.kind = kind
+        self.name = name
+        self.elem = elem
+        self.where = where
+        self.scope = scope
+        self.label = label
+        self.attrs: dict[str, Any] = {} if attrs is None else attrs
+        self.orig = orig
+        self.tree = tree
 
 
 def _typed(value: str, type_: str | None, where: str, name: str) -> Any:

@@ -22,11 +22,11 @@ from __future__ import annotations
 import copy as _copy
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field
 from typing import Any
 
 from fmea.errors import FaultTreeError
 from fmea.faulttree.digraph import DiGraph, descendants, to_networkx
+from fmea.faulttree.records import Record
 
 #: Gate kinds. ``xor`` with more than two children is true when an odd number of children
 #: are true; ``nand`` = NOT AND, ``nor`` = NOT OR; ``atleast`` needs ``k``.
@@ -37,8 +37,7 @@ NON_COHERENT_TYPES = frozenset({"not", "xor", "nand", "nor"})
 CCF_MODELS = ("beta-factor", "MGL", "alpha-factor")
 
 
-@dataclass
-class CcfGroup:
+class CcfGroup(Record):
     """A common-cause failure group.
 
     ``probability`` is the total failure probability Q of each member (dimensionless) and
@@ -48,15 +47,29 @@ class CcfGroup:
     alpha-factor ``[α1, ..., αm]``.
     """
 
-    id: str
-    members: list[str]
-    model: str
-    factors: list[float]
-    probability: float | None = None
-    rate_per_h: float | None = None
-    label: str = ""
-    location: str | None = None
-    attrs: dict[str, Any] = field(default_factory=dict)
+    _fields = ("id", "members", "model", "factors", "probability", "rate_per_h", "label", "location", "attrs")
+
+    def __init__(
+        self,
+        id: str,
+        members: list[str],
+        model: str,
+        factors: list[float],
+        probability: float | None = None,
+        rate_per_h: float | None = None,
+        label: str = "",
+        location: str | None = None,
+        attrs: dict[str, Any] | None = None,
+    ) -> None:
+        self.id = id
+        self.members = members
+        self.model = model
+        self.factors = factors
+        self.probability = probability
+        self.rate_per_h = rate_per_h
+        self.label = label
+        self.location = location
+        self.attrs: dict[str, Any] = {} if attrs is None else attrs
 
 
 def expected_factor_count(model: str, n_members: int) -> int:
@@ -543,12 +556,14 @@ class FaultTree:
         )
 
 
-@dataclass
-class MefModel:
+class MefModel(Record):
     """What a set of MEF files defines: one fault tree per top event."""
 
-    name: str
-    trees: list[FaultTree] = field(default_factory=list)
+    _fields = ("name", "trees")
+
+    def __init__(self, name: str, trees: list[FaultTree] | None = None) -> None:
+        self.name = name
+        self.trees: list[FaultTree] = [] if trees is None else trees
 
     @property
     def tree(self) -> FaultTree:

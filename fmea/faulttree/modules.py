@@ -35,10 +35,10 @@ Every walk here is iterative (explicit stacks), so a chain of 100 000 gates is f
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import cast
 
 from fmea.faulttree.model import FaultTree
+from fmea.faulttree.records import Record
 
 # node operators of the circuit (gates are the operators >= AND)
 EVENT, CONST, AND, OR, ATLEAST, XOR, NOT = range(7)
@@ -47,18 +47,20 @@ FALSE, TRUE = 0, 1
 _GATE_OPS = {"and": AND, "or": OR, "atleast": ATLEAST, "xor": XOR, "not": NOT}
 
 
-@dataclass
-class Circuit:
+class Circuit(Record):
     """An integer-indexed Boolean DAG. Node i has operator ``op[i]``, children
     ``kids[i]`` and, for ATLEAST, threshold ``k[i]``; EVENT nodes name their basic event
     in ``event[i]``. Nodes 0 and 1 are the constants false and true."""
 
-    op: list[int] = field(default_factory=lambda: [CONST, CONST])
-    kids: list[list[int]] = field(default_factory=lambda: [[], []])
-    k: list[int] = field(default_factory=lambda: [0, 0])
-    event: list[str | None] = field(default_factory=lambda: [None, None])
-    root: int = 0
-    _hash: dict[tuple, int] = field(default_factory=dict, repr=False)
+    _fields = ("op", "kids", "k", "event", "root")
+
+    def __init__(self) -> None:
+        self.op: list[int] = [CONST, CONST]
+        self.kids: list[list[int]] = [[], []]
+        self.k: list[int] = [0, 0]
+        self.event: list[str | None] = [None, None]
+        self.root = 0
+        self._hash: dict[tuple, int] = {}
 
     def _new(self, op: int, kids: list[int], k: int = 0, event: str | None = None) -> int:
         self.op.append(op)
@@ -348,32 +350,57 @@ def group_modular_args(c: Circuit, is_module: list[bool]) -> int:
     return made
 
 
-@dataclass
-class Module:
+class Module(Record):
     """One module: the circuit node it is rooted at, its own variables (circuit nodes: its
     events outside sub-modules and its sub-modules' gates) and their levels, in order, its
-    pseudo-variable level in the parent (None for the top) and its parent's index."""
+    pseudo-variable level in the parent (None for the top), its parent's index and its gates,
+    children first (its root last)."""
 
-    node: int
-    vars: list[int]
-    levels: list[int]
-    level: int | None
-    parent: int | None
-    gates: list[int] = field(default_factory=list)  # its gates, children first
+    _fields = ("node", "vars", "levels", "level", "parent", "gates")
+
+    def __init__(
+        self,
+        node: int,
+        vars: list[int],
+        levels: list[int],
+        level: int | None,
+        parent: int | None,
+        gates: list[int] | None = None,
+    ) -> None:
+        self.node = node
+        self.vars = vars
+        self.levels = levels
+        self.level = level
+        self.parent = parent
+        self.gates: list[int] = [] if gates is None else gates
 
 
-@dataclass
-class ModulePlan:
+class ModulePlan(Record):
     """The modules of a circuit, children before parents (the top is last), and the level
-    of every event and pseudo-variable."""
+    of every event and pseudo-variable: ``level_of`` maps a circuit node (event or module
+    gate) to its level, ``level_event`` is the event id of each level (None for
+    pseudo-variables), ``level_module`` the module index of each pseudo-variable level;
+    ``grouped`` counts the gates made by grouping modular arguments."""
 
-    circuit: Circuit
-    modules: list[Module]
-    level_of: dict[int, int]  # circuit node (event or module gate) -> level
-    nlevels: int
-    level_event: list[str | None]  # event id of each level, None for pseudo-variables
-    level_module: list[int | None]  # module index of each pseudo-variable level
-    grouped: int = 0
+    _fields = ("circuit", "modules", "level_of", "nlevels", "level_event", "level_module", "grouped")
+
+    def __init__(
+        self,
+        circuit: Circuit,
+        modules: list[Module],
+        level_of: dict[int, int],
+        nlevels: int,
+        level_event: list[str | None],
+        level_module: list[int | None],
+        grouped: int = 0,
+    ) -> None:
+        self.circuit = circuit
+        self.modules = modules
+        self.level_of = level_of
+        self.nlevels = nlevels
+        self.level_event = level_event
+        self.level_module = level_module
+        self.grouped = grouped
 
 
 def plan_modules(c: Circuit, use_modules: bool = True, order_key: Callable[[str], float] | None = None) -> ModulePlan:

@@ -28,18 +28,23 @@ not built.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from fmea.faulttree.modules import AND, FALSE, NOT, OR, TRUE, Circuit
+from fmea.faulttree.records import FrozenRecord
 
 
-@dataclass(frozen=True)
-class SiblingFixing:
+class SiblingFixing(FrozenRecord):
     """How to build one module's gates: ``build`` the gates to build, children first (the
     module's root last); ``fixed[n]`` maps the event children of gate ``n`` that an ancestor
     fixes to their constant (:data:`~fmea.faulttree.modules.FALSE` or
     :data:`~fmea.faulttree.modules.TRUE`); ``constant[n]`` is the constant value of a gate
     found constant (it is in ``build`` but needs no diagram operation)."""
+
+    _fields = ("build", "fixed", "constant")
+
+    def __init__(self, build: list[int], fixed: dict[int, dict[int, int]], constant: dict[int, int]) -> None:
+        object.__setattr__(self, "build", build)
+        object.__setattr__(self, "fixed", fixed)
+        object.__setattr__(self, "constant", constant)
 
     build: list[int]
     fixed: dict[int, dict[int, int]]
