@@ -9,7 +9,6 @@ the one module of the package that prints.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Sequence
@@ -151,6 +150,8 @@ def _table(result: dict[str, Any], out: TextIO) -> None:
 def _json_text(doc: dict[str, Any], results: list[dict[str, Any]]) -> str:
     """``doc`` as indented JSON, except that each cut set takes one line: the cut-set lists
     (up to a million rows) go through the C encoder, which ``indent`` would bypass."""
+    import json
+
     rows: list[str] = []
     marks: list[str] = []
     for r in results if "fault_trees" in doc else [doc]:
@@ -277,6 +278,8 @@ def _write_drawing(
 ) -> None:
     """Draw every tree and publish the drawing: one page of one tree as a file, else a folder of
     pages with an index.html and the toolkit's provenance.json."""
+    import json
+
     from fmea.faulttree.draw import svg_document, tree_svg
     from fmea.faulttree.draw_files import TreePages, drawing_files
     from fmea.faulttree.draw_text import probability_text

@@ -90,9 +90,10 @@ def test_fta_imports_neither_the_campaign_nor_severity_nor_networkx(tmp_path) ->
     loaded = _imported("fta", str(model), "--cut-sets", "--importance")
     assert "fmea.faulttree.cli_fta" in loaded
     assert not {m for m in loaded for h in HEAVY if m == h or m.startswith(h + ".")}
-    # nor what only some of its outputs need: shutil (argparse's terminal width), hashlib
-    # (the digest of a long MEF file name)
-    assert not loaded & {"shutil", "hashlib"}
+    # nor what only some of its outputs need or its records could do without: shutil
+    # (argparse's terminal width), hashlib (the digest of a long MEF file name), json (the
+    # JSON format), dataclasses and inspect
+    assert not loaded & {"shutil", "hashlib", "json", "dataclasses", "inspect"}
 
 
 @pytest.mark.parametrize(
