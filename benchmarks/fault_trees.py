@@ -21,8 +21,10 @@ another project's files: they are read from the folder given, never copied.
 What each step of the engine buys is printed per model (``steps:``): the exact analysis
 (BDD, probability, cut-set count and rare-event sum, from scratch in a child process) with
 one diagram for the whole tree in plain depth-first order (the engine before modules), then
-with modules, then with modules and the height-first variable order (the default), each
-with its total diagram nodes, seconds and the speed-up over the first. At the end the ``fmea fta``
+with modules, then with modules and the height-first variable order, then with each gate's
+event children fixed below it as well (``fmea.faulttree.sibling_events``; the default), each
+with its total diagram nodes, the nodes made on the way, seconds and the speed-up over the
+first. At the end the ``fmea fta``
 command is timed as a user runs it (a child process each) on baobab1 and CEA9601, against
 the targets: ``--cut-sets`` (table and JSON) within 3x of the plain command on baobab1,
 and CEA9601 within 10x of baobab1.
@@ -248,39 +250,40 @@ def in_child(fn, arg, timeout):
 
 
 # ----------------------------------------------------------------- engine steps
-def exact_analysis(ft, modules: bool, heuristic: str):
+def exact_analysis(ft, modules: bool, heuristic: str, fix_siblings: bool):
     """Compile, probability, cut-set count and rare-event sum from scratch: (P, count,
-    total BDD nodes, seconds)."""
+    total BDD nodes, nodes made on the way, seconds)."""
     t = time.perf_counter()
-    c = compile_tree(ft, modules=modules, heuristic=heuristic)
+    c = compile_tree(ft, modules=modules, heuristic=heuristic, fix_siblings=fix_siblings)
+    made = len(c.bdd)
     p = c.probability()
     fam = families_of(c)
     n = fam.count()
     fam.rare_event()
-    return p, n, c.node_count, time.perf_counter() - t
+    return p, n, c.node_count, made, time.perf_counter() - t
 
 
 def steps_line(ft, timeout: float) -> str:
     cells = []
     base = None
-    for label, modules, heuristic in (
-        ("one diagram, depth-first", False, "dfs"),
-        ("+ modules", True, "dfs"),
-        ("+ height order", True, "height"),
+    for label, modules, heuristic, fix in (
+        ("one diagram, depth-first", False, "dfs", False),
+        ("+ modules", True, "dfs", False),
+        ("+ height order", True, "height", False),
+        ("+ sibling events", True, "height", True),
     ):
-        r = in_child(_steps_child, (ft, modules, heuristic), timeout)
+        r = in_child(_steps_child, (ft, modules, heuristic, fix), timeout)
         if not isinstance(r, tuple):
             cells.append(f"{label} {r}")
             continue
-        p, n, nodes, secs = r
+        p, n, nodes, made, secs = r
         base = secs if base is None else base
-        cells.append(f"{label} {nodes} nodes {secs:.2f}s (x{base / secs:.1f}) P {p:.6e} MCS {n}")
+        cells.append(f"{label} {nodes} nodes ({made} made) {secs:.2f}s (x{base / secs:.1f}) P {p:.6e} MCS {n}")
     return "   steps: " + " | ".join(cells)
 
 
 def _steps_child(arg, queue):
-    ft, modules, heuristic = arg
-    queue.put(exact_analysis(ft, modules, heuristic))
+    queue.put(exact_analysis(*arg))
 
 
 def cli_seconds(files, *extra) -> float:

@@ -71,7 +71,7 @@ from fmea.faulttree.bdd import BDD, MAX_MEMO, ZDD, BddSizeError, Combinators, Ha
 from fmea.faulttree.model import FaultTree
 from fmea.faulttree.modules import AND, ATLEAST, NOT, OR, XOR, ModulePlan, build_circuit, height_order, plan_modules
 from fmea.faulttree.records import FrozenRecord, Record
-from fmea.faulttree.sibling_events import sibling_fixing
+from fmea.faulttree.sibling_events import SiblingFixing, sibling_fixing
 
 
 class Importance(FrozenRecord):
@@ -283,10 +283,12 @@ def _gate(bdd: Combinators, t: int, k: int, fs: list[int]) -> int:
     raise AssertionError(t)  # pragma: no cover - the circuit has no other gate kinds
 
 
-def _build_module(bdd: Combinators, plan: ModulePlan, j: int) -> tuple[int, Combinators]:
+def _build_module(bdd: Combinators, plan: ModulePlan, j: int, fix_siblings: bool = True) -> tuple[int, Combinators]:
     """Module ``j``'s diagram, and the manager that holds it: once the Python BDD reaches
     :data:`fmea.faulttree.bdd_fast.FAST_MIN_NODES` nodes, the compiled one, which does the
-    operation that stopped again from its start (same nodes, same ids)."""
+    operation that stopped again from its start (same nodes, same ids). With
+    ``fix_siblings`` its gates are built under the values their ancestors' event children fix
+    (:mod:`fmea.faulttree.sibling_events`)."""
     c = plan.circuit
     mod = plan.modules[j]
     op, kids, level_of = c.op, c.kids, plan.level_of
@@ -296,7 +298,7 @@ def _build_module(bdd: Combinators, plan: ModulePlan, j: int) -> tuple[int, Comb
     value: dict[int, int] = {}
     for x in mod.vars:
         value[x], bdd = _handing_over(bdd, _variable, level_of[x])
-    plan_of = sibling_fixing(c, mod.gates)
+    plan_of = sibling_fixing(c, mod.gates) if fix_siblings else SiblingFixing(mod.gates, {}, {})
     fixed, constant = plan_of.fixed, plan_of.constant
     for n in plan_of.build:
         if n in constant:
@@ -337,6 +339,7 @@ def compile_tree(
     max_nodes: int | None = None,
     modules: bool = True,
     heuristic: str = "height",
+    fix_siblings: bool = True,
 ) -> Compiled:
     """Validate, expand CCF groups, cut into modules and build each module's BDD.
 
@@ -345,7 +348,10 @@ def compile_tree(
     it; ``max_nodes`` is the diagram size limit (default
     :data:`fmea.faulttree.bdd.DEFAULT_MAX_NODES`), past which a
     :class:`~fmea.faulttree.bdd.BddSizeError` names the tree; ``modules=False`` builds one
-    diagram for the whole tree (the reference the modular analysis is tested against).
+    diagram for the whole tree (the reference the modular analysis is tested against);
+    ``fix_siblings=False`` builds every gate as it stands, without the values its ancestors'
+    event children fix (:mod:`fmea.faulttree.sibling_events`; the same diagrams, more nodes
+    made on the way).
     """
     from fmea.faulttree.ccf import expand_ccf
 
@@ -374,7 +380,7 @@ def compile_tree(
     roots = []
     try:
         for j in range(len(plan.modules)):
-            root, manager = _build_module(manager, plan, j)
+            root, manager = _build_module(manager, plan, j, fix_siblings)
             roots.append(root)
             if manager.memo_size() > MAX_MEMO // 4:
                 manager.clear_caches()

@@ -12,7 +12,7 @@ from ft_helpers import brute_force, random_trees
 from hypothesis import HealthCheck, given, settings
 from test_modules import modular_trees
 
-from fmea.faulttree import FaultTree, analysis
+from fmea.faulttree import FaultTree
 from fmea.faulttree.analysis import compile_tree
 from fmea.faulttree.modules import AND, ATLEAST, FALSE, OR, TRUE, XOR, Circuit
 from fmea.faulttree.sibling_events import SiblingFixing, sibling_fixing
@@ -123,16 +123,9 @@ def _canonical(bdd, root: int) -> object:
     return memo[root]
 
 
-def _without_fixing(ft: FaultTree, monkeypatch: pytest.MonkeyPatch):
-    with monkeypatch.context() as m:
-        m.setattr(analysis, "sibling_fixing", lambda c, gates: SiblingFixing(list(gates), {}, {}))
-        return compile_tree(ft)
-
-
 def _same_as_unfixed(ft: FaultTree) -> None:
     fixed = compile_tree(ft)
-    with pytest.MonkeyPatch.context() as mp:
-        plain = _without_fixing(ft, mp)
+    plain = compile_tree(ft, fix_siblings=False)
     assert [_canonical(fixed.bdd, r) for r in fixed.roots] == [_canonical(plain.bdd, r) for r in plain.roots]
     assert math.isclose(fixed.probability(), brute_force(ft)[0], rel_tol=1e-9, abs_tol=1e-15)
 
