@@ -731,7 +731,7 @@ def mcub_probability(ft: FaultTree, max_order: int | None = None) -> float:
             if prob >= 1.0:
                 return 1.0
             logs.append(math.log1p(-prob))
-        return -math.expm1(math.fsum(logs))
+        return 0.0 - math.expm1(math.fsum(logs))  # +0.0, not -0.0, for no cut set
 
     return _cached(ft, ("mcub", max_order), build)
 

@@ -105,6 +105,37 @@ def test_shared_event_tree_keeps_its_probability():
     assert compile_tree(ft).probability() == pytest.approx(0.3, rel=1e-15)
 
 
+def _contradiction(top_kind: str) -> FaultTree:
+    """m = x AND NOT(x OR y) is false: under x := 1 the OR is true and its negation false."""
+    ft = FaultTree(f"contradiction-{top_kind}")
+    for e, p in (("x", 0.3), ("y", 0.2), ("z", 0.1)):
+        ft.add_basic_event(e, p)
+    ft.add_gate("o", "or", ["x", "y"])
+    ft.add_gate("n", "not", ["o"])
+    ft.add_gate("m", "and", ["x", "n"])
+    if top_kind == "or":
+        ft.add_gate("top", "or", ["m", "z"])
+        ft.top = "top"
+    else:
+        ft.top = "m"
+    return ft
+
+
+def test_a_module_found_constant_is_a_constant_diagram():
+    """The false AND alone: P = 0, no cut set, MCUB +0.0 (not -0.0 printed as such); under an
+    OR with z: P = P(z) = 0.1, the one cut set {z}."""
+    from fmea.faulttree import cut_set_count, mcub_probability, probability
+    from fmea.faulttree.analysis import minimal_cut_sets
+
+    alone = _contradiction("alone")
+    assert compile_tree(alone).roots[-1] == FALSE
+    assert probability(alone) == 0.0 and cut_set_count(alone) == 0
+    assert math.copysign(1.0, mcub_probability(alone)) == 1.0
+    under = _contradiction("or")
+    assert probability(under) == pytest.approx(0.1, rel=1e-15)
+    assert minimal_cut_sets(under) == [frozenset({"z"})]
+
+
 def _canonical(bdd, root: int) -> object:
     """The diagram below ``root`` as nested tuples (independent of node ids)."""
     memo: dict[int, object] = {0: False, 1: True}
