@@ -62,13 +62,19 @@ class _CellFields(_Fields):
 
     ``cells`` maps a field path (``technologies.HSA.subsystems.valves.rate_per_h``) to the cell
     that holds it; an error on a path without its own cell is located at its nearest parent's.
+    ``keys`` maps a path to the cell that holds its *name*, where a sheet keeps names apart
+    from values (the Design space sheet's column A): an error about the name (an unknown field)
+    is located there (:func:`fmea.model.schema.key_error`).
     """
 
-    def __init__(self, book: str, cells: Mapping[str, str], fallback: str) -> None:
+    def __init__(
+        self, book: str, cells: Mapping[str, str], fallback: str, keys: Mapping[str, str] | None = None
+    ) -> None:
         super().__init__(Path(book))
         self.book = book
         self.cells = cells
         self.fallback = fallback
+        self.keys = {} if keys is None else keys  # filled as the sheet is read
 
     def where(self, field_path: str) -> str:
         path = field_path
@@ -83,6 +89,10 @@ class _CellFields(_Fields):
 
     def err(self, field_path: str, message: str) -> StudyError:
         return StudyError(f"{self.book}: {self.where(field_path)}", message)
+
+    def key_err(self, field_path: str, message: str) -> StudyError:
+        cell = self.keys.get(field_path)
+        return self.err(field_path, message) if cell is None else StudyError(f"{self.book}: {cell}", message)
 
 
 def _text(value: Any) -> Any:
@@ -341,8 +351,8 @@ class _Reader:
             )
         return sh
 
-    def fields(self, cells: Mapping[str, str], fallback: str) -> _CellFields:
-        return _CellFields(self.book, cells, fallback)
+    def fields(self, cells: Mapping[str, str], fallback: str, keys: Mapping[str, str] | None = None) -> _CellFields:
+        return _CellFields(self.book, cells, fallback, keys)
 
     # ----------------------------------------------------------------- sheets
 
@@ -955,7 +965,8 @@ class _Reader:
         from fmea.model.schema import validate
 
         cells: dict[str, str] = {}
-        fields = self.fields(cells, f"{L.DESIGN_SPACE}!A1")
+        keys: dict[str, str] = {}
+        fields = self.fields(cells, f"{L.DESIGN_SPACE}!A1", keys)
         if L.DESIGN_SPACE not in self.wb.sheetnames:
             return None, fields
         rows = self.cells(L.DESIGN_SPACE)
@@ -1010,6 +1021,7 @@ class _Reader:
                 value = value.strip()
             node[parts[-1]] = value
             cells[path] = f"{L.DESIGN_SPACE}!B{r}"
+            keys[path] = f"{L.DESIGN_SPACE}!A{r}"
         for cid, choice in (data.get("choices") or {}).items():
             if not isinstance(choice, dict) or not isinstance(choice.get("options"), list):
                 continue

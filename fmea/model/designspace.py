@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, cast
 from fmea.errors import StudyError
 from fmea.model import formats as F
 from fmea.model.hazards import LOSS_OF_FUNCTION
-from fmea.model.schema import suggestion, validate
+from fmea.model.schema import key_error, suggestion, validate
 
 if TYPE_CHECKING:
     from fmea.model.study import Scheme, Study
@@ -266,7 +266,8 @@ def design_space_of(study: Study, data: Mapping[str, Any], origin: str, fields: 
         for part in ("per_actuator", "per_channel"):
             for tech, value in raw[part].items():
                 if tech not in study.technologies:
-                    raise f.err(
+                    raise key_error(
+                        f,
                         f"costs.{kid}.{part}.{tech}",
                         f"unknown technology{suggestion(tech, list(study.technologies))} "
                         f"(known: {', '.join(study.technologies)})",
@@ -294,7 +295,8 @@ def design_space_of(study: Study, data: Mapping[str, Any], origin: str, fields: 
     c = data["constraints"]
     for name in c["maximum"]:
         if name not in known:
-            raise f.err(
+            raise key_error(
+                f,
                 f"constraints.maximum.{name}",
                 f"unknown objective{suggestion(name, known)} (expected one of {', '.join(known)})",
             )

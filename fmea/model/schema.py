@@ -37,9 +37,19 @@ _ID_CHARS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ01234
 
 
 class Reporter(Protocol):
-    """Turns a field path and a message into the located error to raise."""
+    """Turns a field path and a message into the located error to raise. A reporter that
+    keeps a field's name apart from its value (a workbook's key column) also has
+    ``key_err(field_path, message)``, for errors about the name; see :func:`key_error`."""
 
     def err(self, field_path: str, message: str) -> Exception: ...
+
+
+def key_error(r: Reporter, field_path: str, message: str) -> Exception:
+    """The located error about a field's *name* (an unknown field, technology or objective):
+    where the reporter keeps names when it has ``key_err`` (the Design space sheet's column A),
+    else where :meth:`Reporter.err` puts the field (a TOML file's line holds both)."""
+    key_err = getattr(r, "key_err", None)
+    return key_err(field_path, message) if key_err is not None else r.err(field_path, message)
 
 
 @dataclass(frozen=True)
@@ -306,7 +316,8 @@ def validate(node: Any, data: Any, where: str, r: Reporter) -> Any:
             raise r.err(where or "(top level)", f"expected a table, got {_kind(data)}")
         for k in data:
             if k not in node.fields:
-                raise r.err(
+                raise key_error(
+                    r,
                     _join(where, str(k)) if where else str(k),
                     f"unknown field{suggestion(str(k), list(node.fields))} (expected one of {', '.join(node.fields)})",
                 )

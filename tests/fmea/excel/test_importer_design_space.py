@@ -77,9 +77,11 @@ def test_an_edit_is_read_and_listed_by_diff(book, tmp_path):
     [
         ("constraints.max_severity", "high", "B", "expected"),
         ("choices.beta.options", "0.02, lots", "B", "expected numbers joined by commas"),
-        ("choices.tech.oprions", "x", "B", "unknown field"),
-        ("constraints.maximum.cost:nothing", 5.0, "B", "unknown objective"),
-        ("costs.price.per_actuator.HSX", 3.0, "B", "unknown technology"),
+        # a wrong name is located at the name (column A), a wrong value at the value (B)
+        ("choices.tech.oprions", "x", "A", "unknown field"),
+        ("colour.tone", "x", "A", "unknown field"),
+        ("constraints.maximum.cost:nothing", 5.0, "A", "unknown objective"),
+        ("costs.price.per_actuator.HSX", 3.0, "A", "unknown technology"),
         (None, "orphan", "A", "a value without a field"),
         ("space.description", None, "B", "has no value"),
         ("space.label", "again", "A", "given twice"),
