@@ -3,8 +3,9 @@ smaller ones.
 
 In ``x OR F`` only the part of ``F`` where ``x`` is false matters: ``x OR F = x OR F[x := 0]``;
 dually ``x AND F = x AND F[x := 1]`` (Shannon's expansion on ``x``). Applied from the top of a
-module down, each gate's sub-functions can be built with the events that an ancestor AND or OR
-gate has as direct children replaced by those constants. The function of the module is
+module down, each gate's sub-functions can be built with the variables that an ancestor AND or
+OR gate has as direct children replaced by those constants (a module's variables are its
+events and the pseudo-variables of its sub-modules; "events" below means both). The function of the module is
 unchanged — the diagram of its root is the same canonical diagram — but the intermediate
 diagrams are smaller and some gates need not be built at all: in ``x OR (x AND G)`` the AND is
 false under ``x := 0`` and ``G`` is never built. (On the public ``200_event`` model its one
