@@ -33,8 +33,6 @@ import math
 import numba
 import numpy as np
 
-from .actuator_params import ANTI_WINDUP_TIME
-
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 
 FAULT_NONE, FAULT_INVERSE, FAULT_MAX, FAULT_ZERO = 0, 1, 2, 3
@@ -120,6 +118,7 @@ SERVO_FIELDS = (
     "inertia",
     "damping",
     "displacement",
+    "tracking_time",
 )
 #: Per-box rows: traction rod, parallel spring [N/m], actuator present, stroke [m], fault mode, servo.
 BOX_FIELDS = ("k_rod", "k_par", "has_act", "stroke", "fault_mode") + SERVO_FIELDS
@@ -227,7 +226,7 @@ def servo_one(sv, j, force, inner, integral, error, override, isolate, power_los
     area, kp, ki = sv[1, j], sv[2, j], sv[3, j]
     raw = kp * error + ki * integral
     command = min(max(raw, -1.0), 1.0)
-    d_integ = error + (command - raw) / (ki * ANTI_WINDUP_TIME)
+    d_integ = error + (command - raw) / (ki * sv[22, j])  # anti-windup tracking
     if not math.isnan(override) and not math.isinf(override):
         command = min(max(override, -1.0), 1.0)
         d_integ = 0.0

@@ -59,7 +59,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .actuator_params import EXPLICIT_LAMINAR_PRESSURE, EXPLICIT_RELIEF_GAIN, EHAParams, HSAParams
+from .actuator_params import ANTI_WINDUP_TIME, EXPLICIT_LAMINAR_PRESSURE, EXPLICIT_RELIEF_GAIN, EHAParams, HSAParams
 from .actuators import ActuatorInputs, ActuatorModel, _rows
 from .hydraulics import critical_pressure, hydraulic_stiffness
 
@@ -96,6 +96,10 @@ class ServoArrays:
     inertia: np.ndarray  # [kg m²]
     damping: np.ndarray  # [N m s/rad]
     displacement: np.ndarray  # pump D [m³/rad]
+    # both: the PI's back-calculation anti-windup time constant [s]; an array, not a constant
+    # compiled into the kernel, whose disk cache would keep an old value when only
+    # actuator_params.py changed
+    tracking_time: np.ndarray
 
     @classmethod
     def from_params(cls, params: Sequence[HSAParams | EHAParams], explicit: bool = False) -> ServoArrays:
@@ -130,6 +134,7 @@ class ServoArrays:
                 inertia=1.0,
                 damping=0.0,
                 displacement=0.0,
+                tracking_time=ANTI_WINDUP_TIME,
             )
             if isinstance(p, HSAParams):
                 p_cr = float(critical_pressure(p.fluid, p.max_orifice_area))

@@ -138,3 +138,23 @@ def test_eha_force_over_its_stall_force_is_bounded_by_the_relief_valve():
     for r in sim.run_many([run_spec(study, s, "max-force-all", "curve") for s in ("B1", "B2")]):
         force_kN = max(r.metadata["max_actuator_force_kN"])
         assert 20.0 < force_kN <= 25.0 + 6.25, (r.spec.label, force_kN)
+
+
+@pytest.mark.parametrize("tech", ["HSA", "EHA"])
+def test_the_compiled_anti_windup_reads_its_time_constant_from_the_servo_arrays(tech):
+    """Saturated PI (error 10 mm, integral 0): raw = kp e, command 1, so the integrator rate
+    is e + (1 - kp e) / (ki T) (back-calculation, servo.pi_command), by hand for the
+    parameters' T and for T / 4: the kernel reads T from the arrays at run time (a value
+    compiled in would stay in numba's disk cache after actuator_params.py changed)."""
+    from simplugins.vehicle.actuator_params import ANTI_WINDUP_TIME
+    from simplugins.vehicle.reduced import servo_rates
+
+    sv = ServoArrays.from_params([servo_params(tech, 20.0)], explicit=True)
+    assert sv.tracking_time[0] == ANTI_WINDUP_TIME
+    e = 0.010
+    kp, ki = float(sv.kp[0]), float(sv.ki[0])
+    assert kp * e > 1.0  # saturated
+    for tracking in (ANTI_WINDUP_TIME, ANTI_WINDUP_TIME / 4):
+        arrays = dataclasses.replace(sv, tracking_time=np.array([tracking]))
+        _, _, d_integ = servo_rates(arrays, 0.0, 0.0, 0.0, e)
+        assert float(np.ravel(d_integ)[0]) == pytest.approx(e + (1.0 - kp * e) / (ki * tracking), rel=1e-12)
