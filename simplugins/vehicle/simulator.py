@@ -909,11 +909,14 @@ def _start_compiling(sim: VehicleSimulator, cfg: BatchConfig, dt: float) -> mult
 
 
 def _compile_kernel(sim: VehicleSimulator, cfg: BatchConfig, dt: float, parent_pid: int) -> None:
-    """In a forked process: compile the kernel for ``cfg``'s run into numba's disk cache, on a
-    stand-in contact table of the real one's types (:func:`.vehicle.stand_in_lookup`) and a
-    stand-in FASTSIM table (:func:`.fastsim.stand_in_table`), so that the parent, building the
-    real tables meanwhile, finds the kernel compiled. Whatever the
-    stand-in run does after compiling (its state is meaningless) is of no interest."""
+    """In a forked process: compile the kernel for ``cfg``'s run into numba's disk cache, for the
+    argument types of a model on a stand-in contact table of the real one's types
+    (:func:`.vehicle.stand_in_lookup`) and a stand-in FASTSIM table
+    (:func:`.fastsim.stand_in_table`), so that the parent, building the real tables meanwhile,
+    finds the kernel compiled. Compiled, not run (:func:`.vehicle.compile_integrator`): the
+    kernel run on the stand-ins reads outside them (a segmentation fault of this process where
+    the parent has loaded the kernel already). A failure exits with status 1, quietly: the
+    parent then compiles the kernel itself."""
     from fmea.severity.campaign.lifeline import die_with_parent
 
     from . import fastsim, vehicle
@@ -922,6 +925,6 @@ def _compile_kernel(sim: VehicleSimulator, cfg: BatchConfig, dt: float, parent_p
     vehicle.contact_lookup = vehicle.stand_in_lookup  # type: ignore[assignment]  # this process only, and it ends here
     fastsim.fastsim_table = fastsim.stand_in_table  # type: ignore[assignment]  # likewise
     try:
-        integrate(sim._model(cfg, dt), 0, 1)
-    except BaseException:  # compiled before the run started: the run's fate does not matter
-        pass
+        vehicle.compile_integrator(sim._model(cfg, dt))
+    except BaseException:
+        raise SystemExit(1) from None

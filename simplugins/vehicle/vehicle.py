@@ -509,6 +509,59 @@ def servo_rate(
 MEAN_STEP_FLOOR = 20
 
 
+def _run_arguments(
+    model: VehicleModel,
+    b: int,
+    n_steps: int,
+    record_every: int,
+    max_attempts: int,
+    rec: np.ndarray,
+    t_rec: np.ndarray,
+    steps: np.ndarray,
+) -> tuple:
+    """The arguments of :func:`.kernel.integrate_run` for run ``b`` of ``model`` (the one place
+    they are put together: :func:`integrate` runs it with them, :func:`compile_integrator`
+    compiles it for their types)."""
+    cfg = model.cfg
+    return (
+        n_steps,
+        record_every,
+        model.dt,
+        model.rtol,
+        model.h_max,
+        max_attempts,
+        model.error_scale(),
+        model.lk.y_max - 2e-4,
+        rec[b],
+        t_rec,
+        steps[b],
+        model.k,
+        model.run[b],
+        model.box[b],
+        model.delay_steps[b],
+        model.track[b],
+        cfg.track.s0,
+        cfg.track.ds,
+        model.hist[b],
+        model.lk_rows,
+        model.lk.y0,
+        model.lk.dy,
+        model.fastsim,
+    )
+
+
+def compile_integrator(model: VehicleModel) -> None:
+    """Compile :func:`.kernel.integrate_run` (and everything it calls) for the argument types of
+    ``model``'s runs into numba's disk cache, without running it: a model built on stand-in
+    tables (:func:`stand_in_lookup`) has the real one's types but nothing a run could use, and
+    running the compiled code on it reads outside its tables."""
+    import numba
+
+    rec = np.empty((1, 1, kernel.RECORDED))
+    args = _run_arguments(model, 0, 0, 1, 1000, rec, np.empty(1), np.zeros((1, 5)))
+    kernel.integrate_run.compile(tuple(numba.typeof(a) for a in args))
+
+
 def integrate(model: VehicleModel, n_steps: int, record_every: int = 2, labels: list[str] | None = None) -> Record:
     """Integrate the batch from rest over ``n_steps * model.dt`` [s], recording every
     ``record_every * model.dt`` (:func:`.kernel.integrate_run`, run by run: fixed RK4 steps of
@@ -519,39 +572,15 @@ def integrate(model: VehicleModel, n_steps: int, record_every: int = 2, labels: 
     cfg = model.cfg
     B = cfg.n_runs
     n_rec = n_steps // record_every + 1
-    y_lim = model.lk.y_max - 2e-4
     rec = np.empty((B, n_rec, kernel.RECORDED))
     t_rec = np.empty(n_rec)
     steps = np.zeros((B, 5))
     rows = n_rec
     #: a bound on a run's cost: adaptive steps of on average at least dt / MEAN_STEP_FLOOR
     max_attempts = MEAN_STEP_FLOOR * max(n_steps, 1) + 1000
-    scale = model.error_scale()
     for b in range(B):
         r, status, t = kernel.integrate_run(
-            n_steps,
-            record_every,
-            model.dt,
-            model.rtol,
-            model.h_max,
-            max_attempts,
-            scale,
-            y_lim,
-            rec[b],
-            t_rec,
-            steps[b],
-            model.k,
-            model.run[b],
-            model.box[b],
-            model.delay_steps[b],
-            model.track[b],
-            cfg.track.s0,
-            cfg.track.ds,
-            model.hist[b],
-            model.lk_rows,
-            model.lk.y0,
-            model.lk.dy,
-            model.fastsim,
+            *_run_arguments(model, b, n_steps, record_every, max_attempts, rec, t_rec, steps)
         )
         if status != kernel.OK:
             why = {

@@ -64,6 +64,16 @@ def test_a_first_run_compiles_the_kernel_aside_and_then_runs(sim, study, monkeyp
     assert np.isfinite(np.asarray(sim.run(spec).indicators["y_over_q"], dtype=float)).all()
 
 
+def test_the_compile_aside_leaves_cleanly_where_this_process_has_run_the_kernel(sim, study, monkeypatch) -> None:  # noqa: F811
+    """The kernel loaded here first (a run), then a compile aside: it compiles for the
+    stand-ins' types without running on them (run, it read outside them: a segmentation fault)."""
+    spec = run_spec(study, "A1", "max-force-all", "tangent")
+    sim.run(spec)
+    started = _started(monkeypatch)
+    sim.warm_up(spec)
+    assert len(started) == 1 and started[0].exitcode == 0
+
+
 def test_a_compile_aside_that_fails_leaves_the_parent_to_compile(sim, study, monkeypatch) -> None:  # noqa: F811
     started = _started(monkeypatch)
     monkeypatch.setattr(simulator_module, "_compile_kernel", lambda *args: os._exit(3))
@@ -79,3 +89,45 @@ def test_with_the_table_cached_nothing_is_forked(sim, study, monkeypatch) -> Non
         pytest.skip("no writable cache folder for the contact table")
     monkeypatch.setattr(simulator_module, "_start_compiling", lambda *args: pytest.fail("forked"))
     sim.warm_up(run_spec(study, "A1", None, "tangent"))
+
+
+_COMPILE_ON_STAND_INS = """
+import sys
+from fmea.model.study import load_study
+from fmea.severity.plan import run_spec
+from simplugins.vehicle import fastsim, simulator, vehicle
+from simplugins.vehicle.simulator import VehicleSimulator
+from simplugins.vehicle.vehicle_params import RunParams
+
+sim = VehicleSimulator(run_params=RunParams(tangent_length_m=60.0, settle_m=10.0, fault_position_m=5.0), workers=1)
+spec = run_spec(load_study(), "A1", "max-force-all", "tangent")
+cond = simulator._condition(spec)
+cfg, _, _ = sim._configure([spec], cond, n_steps=0)
+dt = sim.run_params.step_for(cond.speed)
+if sys.argv[1] == "aside":
+    vehicle.contact_lookup = vehicle.stand_in_lookup
+    fastsim.fastsim_table = fastsim.stand_in_table
+    vehicle.compile_integrator(sim._model(cfg, dt))
+else:
+    vehicle.integrate(sim._model(cfg, dt), 0, 1)
+    stats = vehicle.kernel.integrate_run.stats
+    print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
+"""
+
+
+@pytest.mark.slow
+def test_the_kernel_compiled_aside_is_the_one_a_real_run_loads(tmp_path) -> None:
+    """Compiled on the stand-in tables without running (an empty numba cache), the kernel is
+    loaded from that cache by a run on the real tables in another process: one cache hit, no
+    miss (a miss would mean the stand-ins' types differ and the compile aside bought nothing)."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    for step in ("aside", "real"):
+        done = subprocess.run(
+            [sys.executable, "-c", _COMPILE_ON_STAND_INS, step], env=env, capture_output=True, text=True, timeout=600
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+    hits, misses = map(int, done.stdout.split())
+    assert (hits, misses) == (1, 0)
