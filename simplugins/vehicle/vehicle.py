@@ -518,10 +518,12 @@ def _run_arguments(
     rec: np.ndarray,
     t_rec: np.ndarray,
     steps: np.ndarray,
+    scale: np.ndarray,
 ) -> tuple:
-    """The arguments of :func:`.kernel.integrate_run` for run ``b`` of ``model`` (the one place
-    they are put together: :func:`integrate` runs it with them, :func:`compile_integrator`
-    compiles it for their types)."""
+    """The arguments of :func:`.kernel.integrate_run` for run ``b`` of ``model``, with the
+    batch's error ``scale`` (:meth:`VehicleModel.error_scale`): the one place they are put
+    together (:func:`integrate` runs it with them, :func:`compile_integrator` compiles it for
+    their types)."""
     cfg = model.cfg
     return (
         n_steps,
@@ -530,7 +532,7 @@ def _run_arguments(
         model.rtol,
         model.h_max,
         max_attempts,
-        model.error_scale(),
+        scale,
         model.lk.y_max - 2e-4,
         rec[b],
         t_rec,
@@ -558,7 +560,7 @@ def compile_integrator(model: VehicleModel) -> None:
     import numba
 
     rec = np.empty((1, 1, kernel.RECORDED))
-    args = _run_arguments(model, 0, 0, 1, 1000, rec, np.empty(1), np.zeros((1, 5)))
+    args = _run_arguments(model, 0, 0, 1, 1000, rec, np.empty(1), np.zeros((1, 5)), model.error_scale())
     kernel.integrate_run.compile(tuple(numba.typeof(a) for a in args))
 
 
@@ -578,9 +580,10 @@ def integrate(model: VehicleModel, n_steps: int, record_every: int = 2, labels: 
     rows = n_rec
     #: a bound on a run's cost: adaptive steps of on average at least dt / MEAN_STEP_FLOOR
     max_attempts = MEAN_STEP_FLOOR * max(n_steps, 1) + 1000
+    scale = model.error_scale()
     for b in range(B):
         r, status, t = kernel.integrate_run(
-            *_run_arguments(model, b, n_steps, record_every, max_attempts, rec, t_rec, steps)
+            *_run_arguments(model, b, n_steps, record_every, max_attempts, rec, t_rec, steps, scale)
         )
         if status != kernel.OK:
             why = {

@@ -36,8 +36,8 @@ def test_an_or_sibling_makes_an_and_false_and_its_gates_unbuilt():
 
 
 def test_an_and_sibling_is_true_below_and_an_or_under_it_is_constant():
-    """x AND (y OR (z AND x) OR (x OR w)...): two levels down x is true; an OR with x true
-    is true."""
+    """x AND (y OR (z AND x) OR (v AND (x OR w))): below the top x is true, two and three
+    levels down; an OR with x true is true."""
     c = Circuit()
     x, y, z, w, v = _events(c, "x", "y", "z", "w", "v")
     inner_and = c.gate(AND, [z, x])
